@@ -1,0 +1,1 @@
+"""Placeholder package; see SPEC §1."""

@@ -1,0 +1,1 @@
+"""Scenario data files and MJCF models (data, not code)."""

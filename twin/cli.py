@@ -1,0 +1,96 @@
+"""The ``twin`` command line (SPEC §6)."""
+
+from __future__ import annotations
+
+import argparse
+import ast
+import sys
+from typing import Any, Sequence
+
+from tqdm import tqdm
+
+from twin import registry
+from twin.policies import RandomPolicy
+from twin.rollout import run_episode, summarise
+
+
+def _parse_option(text: str) -> tuple[str, Any]:
+    if "=" not in text:
+        raise argparse.ArgumentTypeError(f"options are NAME=VALUE, got {text!r}")
+    name, raw = text.split("=", 1)
+    try:
+        value = ast.literal_eval(raw)
+    except (ValueError, SyntaxError):
+        value = raw
+    return name.strip(), value
+
+
+def cmd_list(args: argparse.Namespace) -> int:
+    for scenario_id in registry.scenario_ids():
+        env = registry.make(scenario_id)
+        domain = env.domain
+        print(f"{scenario_id}  (version {env.version}, horizon {env.horizon}, gamma {env.gamma})")
+        print(f"    {env.engine.domain.__class__.__doc__.strip().splitlines()[0]}")
+        options = registry.entry(scenario_id).options
+        print(f"    options: {', '.join(f'{k}:{v.__name__}' for k, v in sorted(options.items()))}")
+        for i, agent in enumerate(domain.agents):
+            print(f"    {agent}: obs {domain.obs_sizes[i]}, actions {len(domain.action_names[i])} "
+                  f"[{', '.join(domain.action_names[i])}]")
+        print(f"    state {domain.state_size}; fidelities: abstract")
+    return 0
+
+
+def _policy(name: str, env, seed: int):
+    if name == "random":
+        return RandomPolicy(env.domain, seed)
+    module = registry.entry(env.scenario_id).module
+    if not hasattr(module, "scripted_policy"):
+        raise SystemExit(f"scenario {env.scenario_id!r} has no scripted policy")
+    return module.scripted_policy(env.domain)
+
+
+def cmd_rollout(args: argparse.Namespace) -> int:
+    env = registry.make(args.scenario, **dict(args.option))
+    policy = _policy(args.policy, env, args.seed)
+    results = [
+        run_episode(env, policy, seed=args.seed + k)
+        for k in tqdm(range(args.episodes), desc=f"{args.scenario} {args.policy}", disable=args.episodes < 20)
+    ]
+    s = summarise(results)
+    print(f"scenario {args.scenario} (version {env.version}) policy {args.policy}, {s.episodes} episodes")
+    print(f"mean return            {s.mean_return:.2f}")
+    print(f"mean discounted return {s.mean_discounted_return:.2f}  (gamma {env.gamma})")
+    print(f"success rate           {s.success_rate:.2f}")
+    print(f"mean episode ticks     {s.mean_ticks:.1f}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="twin", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("list", help="list scenarios with their agents, spaces, horizon, gamma and version")
+    p.set_defaults(func=cmd_list)
+
+    p = sub.add_parser("rollout", help="run a random or scripted policy and report returns")
+    p.add_argument("scenario")
+    p.add_argument("--policy", choices=["random", "scripted"], default="random")
+    p.add_argument("--episodes", type=int, default=10)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--option", "-o", type=_parse_option, action="append", default=[],
+                   help="scenario option NAME=VALUE, e.g. -o grid=10 -o primitive=True")
+    p.set_defaults(func=cmd_rollout)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (registry.UnknownScenarioError, registry.OptionError, ValueError) as exc:
+        print(f"twin: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

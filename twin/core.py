@@ -1,0 +1,274 @@
+"""The asynchronous macro-action core (SPEC §2).
+
+A :class:`Domain` owns the tick-level dynamics of one scenario: it starts
+macro-actions, advances one tick and says which agents' macro-actions ended.
+The core around it, :class:`MacroEngine`, is the single place where readiness,
+macro-observations and the learners' reward quantities are computed:
+
+* per agent, the discounted cumulative reward ``r^c_i`` over its own
+  macro-action and that macro-action's duration ``tau_i`` (Mac-CERTs),
+* jointly, the discounted cumulative reward ``r^c`` over a joint macro-action,
+  which ends as soon as *any* agent's macro-action ends, and its duration
+  (Mac-JERTs).
+
+Observations follow the MacDec-POMDP definition: an agent receives a new
+macro-observation on the tick its macro-action terminates; while it is busy it
+keeps the last one.  Primitive-action domains terminate every action after one
+tick, so there the observation is refreshed every tick.
+"""
+
+from __future__ import annotations
+
+import random
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from typing import Mapping, Sequence
+
+import numpy as np
+
+RUNNING, SUCCEEDED, FAILED, TIMED_OUT = 0, 1, 2, 3
+STATUS_NAMES = ("running", "succeeded", "failed", "timed_out")
+NO_MACRO = -1
+
+
+class ActionError(ValueError):
+    """A ready agent was given an action it cannot take."""
+
+
+class Domain(ABC):
+    """Tick-level dynamics of one scenario.
+
+    Subclasses fill in the class-level description in ``__init__`` and implement
+    the five hooks.  ``status[i]`` is the domain's report on agent ``i``'s current
+    macro-action: it stays ``RUNNING`` until the macro-action ends, when the
+    domain sets ``SUCCEEDED``, ``FAILED`` or ``TIMED_OUT``.  ``rng`` is the only
+    source of randomness a domain may use (seeded by the core).
+    """
+
+    agents: tuple[str, ...]
+    action_names: tuple[tuple[str, ...], ...]
+    obs_sizes: tuple[int, ...]
+    obs_bounds: tuple[float, float] = (0.0, 1.0)
+    state_size: int
+    state_bounds: tuple[float, float] = (-np.inf, np.inf)
+    horizon: int
+    gamma: float
+
+    def __init__(self) -> None:
+        self.status: list[int] = []
+        self.rng = random.Random(0)
+
+    @abstractmethod
+    def reset(self) -> None:
+        """Put the world in its initial state (drawing from ``self.rng``)."""
+
+    @abstractmethod
+    def start(self, agent: int, action: int) -> None:
+        """Begin macro-action ``action`` for ``agent``, which is ready."""
+
+    @abstractmethod
+    def tick(self) -> tuple[float, bool]:
+        """Advance one tick; return the team reward and whether the task ended."""
+
+    @abstractmethod
+    def observe(self, agent: int) -> np.ndarray:
+        """The agent's observation of the current world (float32 vector)."""
+
+    @abstractmethod
+    def state(self) -> np.ndarray:
+        """The global state (float32 vector) for centralized learners."""
+
+    def action_mask(self, agent: int) -> np.ndarray | None:
+        """Which macro-actions a ready agent may choose; ``None`` means all."""
+        return None
+
+    def succeeded(self) -> bool:
+        """Whether the team accomplished the task (for success rates)."""
+        return False
+
+    def info(self, agent: int) -> dict:
+        """Domain-specific extras for ``infos[agent]`` (e.g. simulated time)."""
+        return {}
+
+
+@dataclass
+class Decision:
+    """What the world looks like at a decision point (some agent is ready).
+
+    Arrays are indexed by agent in ``Domain.agents`` order.  For an agent that
+    is ready, ``agent_reward`` and ``agent_duration`` describe the macro-action
+    that just ended (Mac-CERTs); for a busy agent they are the running totals of
+    its unfinished macro-action.  ``joint_reward`` and ``joint_duration`` cover
+    the ticks since the previous decision point (Mac-JERTs).  ``reward`` is the
+    undiscounted team reward over those ticks.
+    """
+
+    obs: list[np.ndarray]
+    state: np.ndarray
+    ready: np.ndarray
+    macro: np.ndarray
+    status: np.ndarray
+    agent_reward: np.ndarray
+    agent_duration: np.ndarray
+    joint_reward: float
+    joint_duration: int
+    reward: float
+    terminated: bool
+    truncated: bool
+    t: int
+
+    @property
+    def done(self) -> bool:
+        return self.terminated or self.truncated
+
+
+class MacroEngine:
+    """Runs a :class:`Domain` tick by tick and keeps the macro-action books."""
+
+    def __init__(self, domain: Domain, horizon: int | None = None) -> None:
+        self.domain = domain
+        self.n = len(domain.agents)
+        self.horizon = int(horizon if horizon is not None else domain.horizon)
+        self.gamma = float(domain.gamma)
+        self._seeded = False
+        self.t = 0
+        self.done = True
+
+    def seed(self, seed: int | None) -> None:
+        self.domain.rng.seed(seed if seed is not None else random.SystemRandom().getrandbits(64))
+        self._seeded = True
+
+    def reset(self, seed: int | None = None) -> Decision:
+        if seed is not None or not self._seeded:
+            self.seed(seed)
+        d = self.domain
+        d.status = [SUCCEEDED] * self.n
+        d.reset()
+        self.t = 0
+        self.done = False
+        self.terminated = self.truncated = False
+        self.ready = [True] * self.n
+        self.macro = [NO_MACRO] * self.n
+        self.agent_reward = [0.0] * self.n
+        self.agent_discount = [1.0] * self.n
+        self.agent_duration = [0] * self.n
+        self.episode_return = 0.0
+        self.episode_discounted_return = 0.0
+        self._episode_discount = 1.0
+        self.obs = [d.observe(i) for i in range(self.n)]
+        return self._decision(0.0, 0, 0.0)
+
+    def check_actions(self, actions: Sequence[int]) -> list[int]:
+        """Validate the actions of ready agents; busy agents' entries are ignored."""
+        if len(actions) != self.n:
+            raise ActionError(f"expected {self.n} actions (one per agent {list(self.domain.agents)}), got {len(actions)}")
+        chosen = list(self.macro)
+        for i in range(self.n):
+            if not self.ready[i]:
+                continue
+            a = actions[i]
+            n_actions = len(self.domain.action_names[i])
+            try:
+                a_int = int(a)
+            except (TypeError, ValueError):
+                a_int = None
+            if a_int is None or a_int != a or not 0 <= a_int < n_actions:
+                raise ActionError(
+                    f"agent {self.domain.agents[i]!r} is ready and needs an action in 0..{n_actions - 1}, got {a!r}"
+                )
+            mask = self.domain.action_mask(i)
+            if mask is not None and not mask[a_int]:
+                raise ActionError(
+                    f"agent {self.domain.agents[i]!r}: action {a_int} "
+                    f"({self.domain.action_names[i][a_int]}) is masked out in this state"
+                )
+            chosen[i] = a_int
+        return chosen
+
+    def tick(self, actions: Sequence[int]) -> float:
+        """Start the ready agents' macro-actions, advance one tick, book-keep.
+
+        Returns the team reward of the tick.  Afterwards ``self.ready`` says
+        which agents' macro-actions ended on this tick (all, if the episode did).
+        """
+        if self.done:
+            raise RuntimeError("the episode is over; call reset() first")
+        d = self.domain
+        chosen = self.check_actions(actions)
+        status = d.status
+        for i in range(self.n):
+            if self.ready[i]:
+                self.macro[i] = chosen[i]
+                status[i] = RUNNING
+                self.agent_reward[i] = 0.0
+                self.agent_discount[i] = 1.0
+                self.agent_duration[i] = 0
+                d.start(i, chosen[i])
+        reward, terminated = d.tick()
+        gamma = self.gamma
+        for i in range(self.n):
+            self.agent_reward[i] += self.agent_discount[i] * reward
+            self.agent_discount[i] *= gamma
+            self.agent_duration[i] += 1
+        self.episode_return += reward
+        self.episode_discounted_return += self._episode_discount * reward
+        self._episode_discount *= gamma
+        self.t += 1
+        self.terminated = bool(terminated)
+        self.truncated = not self.terminated and self.t >= self.horizon
+        self.done = self.terminated or self.truncated
+        if self.done:
+            self.ready = [True] * self.n
+        else:
+            self.ready = [s != RUNNING for s in status]
+        for i in range(self.n):
+            if self.ready[i]:
+                self.obs[i] = d.observe(i)
+        return reward
+
+    def step(self, actions: Sequence[int]) -> Decision:
+        """Advance to the next decision point: the first tick where an agent is ready."""
+        joint_reward = 0.0
+        joint_discount = 1.0
+        undiscounted = 0.0
+        start_t = self.t
+        while True:
+            reward = self.tick(actions)
+            joint_reward += joint_discount * reward
+            joint_discount *= self.gamma
+            undiscounted += reward
+            if self.done or any(self.ready):
+                return self._decision(joint_reward, self.t - start_t, undiscounted)
+
+    def _decision(self, joint_reward: float, joint_duration: int, reward: float) -> Decision:
+        return Decision(
+            obs=list(self.obs),
+            state=self.domain.state(),
+            ready=np.array(self.ready, dtype=bool),
+            macro=np.array(self.macro, dtype=np.int64),
+            status=np.array(self.domain.status, dtype=np.int8),
+            agent_reward=np.array(self.agent_reward, dtype=np.float64),
+            agent_duration=np.array(self.agent_duration, dtype=np.int64),
+            joint_reward=joint_reward,
+            joint_duration=joint_duration,
+            reward=reward,
+            terminated=self.terminated,
+            truncated=self.truncated,
+            t=self.t,
+        )
+
+
+def actions_from_mapping(agents: Sequence[str], actions: Mapping[str, int], ready: Sequence[bool]) -> list[int]:
+    """Turn a PettingZoo action dict into a list; ready agents must be present."""
+    unknown = set(actions) - set(agents)
+    if unknown:
+        raise ActionError(f"actions for unknown agents {sorted(unknown)}; agents are {list(agents)}")
+    out = []
+    for name, is_ready in zip(agents, ready):
+        if name in actions:
+            out.append(actions[name])
+        elif is_ready:
+            raise ActionError(f"agent {name!r} is ready and needs an action")
+        else:
+            out.append(NO_MACRO)
+    return out

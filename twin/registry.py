@@ -1,0 +1,120 @@
+"""The scenario registry: ids → scenario files → domain builders.
+
+Every ``scenes/scenarios/*.toml`` file is a scenario.  Its ``domain`` field
+names a module in :mod:`twin.domains`, which provides
+
+* ``VERSION`` — bumped whenever the domain's semantics change,
+* ``OPTIONS`` — the options it accepts, name → type,
+* ``build(scenario, options) -> Domain``,
+* optionally ``scripted_policy(domain) -> Policy``.
+
+A scenario's reported version combines the domain's semantics version, the
+file's own version and a digest of the file, so it changes whenever either
+changes.
+"""
+
+from __future__ import annotations
+
+import difflib
+import importlib
+from dataclasses import dataclass
+from functools import cache
+from types import ModuleType
+from typing import Any
+
+from twin.scenario import Scenario, ScenarioFileError, load_scenario, scenario_dir
+
+FIDELITIES = ("abstract", "physics")
+COMMON_OPTIONS: dict[str, type] = {"horizon": int}
+
+
+class UnknownScenarioError(KeyError):
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
+class OptionError(ValueError):
+    """An option a scenario does not take, or a value of the wrong kind."""
+
+
+@dataclass(frozen=True)
+class Entry:
+    scenario: Scenario
+    module: ModuleType
+
+    @property
+    def version(self) -> str:
+        return f"{self.module.VERSION}.{self.scenario.file_version}+{self.scenario.digest}"
+
+    @property
+    def options(self) -> dict[str, type]:
+        return {**self.module.OPTIONS, **COMMON_OPTIONS}
+
+    def defaults(self) -> dict[str, Any]:
+        fields = self.scenario.fields
+        return dict(fields.get("options", dict, {}))
+
+
+@cache
+def entries() -> dict[str, Entry]:
+    out: dict[str, Entry] = {}
+    for path in sorted(scenario_dir().glob("*.toml")):
+        scenario = load_scenario(path)
+        if scenario.id in out:
+            raise ScenarioFileError(f"{path}: field 'id' {scenario.id!r} is already used by {out[scenario.id].scenario.path}")
+        try:
+            module = importlib.import_module(f"twin.domains.{scenario.domain}")
+        except ModuleNotFoundError as exc:
+            raise ScenarioFileError(f"{path}: field 'domain' names no domain module ({scenario.domain!r})") from exc
+        out[scenario.id] = Entry(scenario, module)
+    return out
+
+
+def scenario_ids() -> list[str]:
+    return list(entries())
+
+
+def entry(scenario_id: str) -> Entry:
+    table = entries()
+    if scenario_id not in table:
+        close = difflib.get_close_matches(scenario_id, table, n=3, cutoff=0.4)
+        hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
+        raise UnknownScenarioError(f"unknown scenario {scenario_id!r}{hint} (known: {', '.join(table)})")
+    return table[scenario_id]
+
+
+def resolve_options(item: Entry, options: dict[str, Any]) -> dict[str, Any]:
+    """Scenario defaults overridden by ``options``, each checked against its type."""
+    accepted = item.options
+    merged = {**item.defaults(), **options}
+    for name, value in merged.items():
+        if name not in accepted:
+            raise OptionError(
+                f"scenario {item.scenario.id!r} takes no option {name!r}; it takes {sorted(accepted)}"
+            )
+        kind = accepted[name]
+        if kind is float and isinstance(value, int) and not isinstance(value, bool):
+            value = float(value)
+        if not isinstance(value, kind) or (kind is not bool and isinstance(value, bool)):
+            raise OptionError(
+                f"option {name!r} of scenario {item.scenario.id!r} must be {kind.__name__}, got {value!r}"
+            )
+        merged[name] = value
+    return merged
+
+
+def make(scenario_id: str, fidelity: str = "abstract", **options: Any):
+    """Build the PettingZoo ParallelEnv of a scenario."""
+    from twin.env import MacroParallelEnv
+
+    item = entry(scenario_id)
+    if fidelity not in FIDELITIES:
+        raise OptionError(f"unknown fidelity {fidelity!r}; choose one of {list(FIDELITIES)}")
+    if fidelity != "abstract":
+        raise OptionError(f"scenario {scenario_id!r} has no {fidelity!r} fidelity yet; use fidelity='abstract'")
+    resolved = resolve_options(item, options)
+    horizon = resolved.pop("horizon", None)
+    domain = item.module.build(item.scenario, resolved)
+    if horizon is not None and horizon < 1:
+        raise OptionError(f"option 'horizon' must be at least 1, got {horizon}")
+    return MacroParallelEnv(domain, scenario_id, item.version, {**resolved, "horizon": horizon or domain.horizon})
