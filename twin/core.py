@@ -95,7 +95,7 @@ class Domain(ABC):
 class Decision:
     """What the world looks like at a decision point (some agent is ready).
 
-    Arrays are indexed by agent in ``Domain.agents`` order.  For an agent that
+    Per-agent tuples are indexed by agent in ``Domain.agents`` order.  For an agent that
     is ready, ``agent_reward`` and ``agent_duration`` describe the macro-action
     that just ended (Mac-CERTs); for a busy agent they are the running totals of
     its unfinished macro-action.  ``joint_reward`` and ``joint_duration`` cover
@@ -105,11 +105,11 @@ class Decision:
 
     obs: list[np.ndarray]
     state: np.ndarray
-    ready: np.ndarray
-    macro: np.ndarray
-    status: np.ndarray
-    agent_reward: np.ndarray
-    agent_duration: np.ndarray
+    ready: tuple[bool, ...]
+    macro: tuple[int, ...]
+    status: tuple[int, ...]
+    agent_reward: tuple[float, ...]
+    agent_duration: tuple[int, ...]
     joint_reward: float
     joint_duration: int
     reward: float
@@ -185,70 +185,86 @@ class MacroEngine:
             chosen[i] = a_int
         return chosen
 
-    def tick(self, actions: Sequence[int]) -> float:
-        """Start the ready agents' macro-actions, advance one tick, book-keep.
-
-        Returns the team reward of the tick.  Afterwards ``self.ready`` says
-        which agents' macro-actions ended on this tick (all, if the episode did).
-        """
+    def _begin(self, actions: Sequence[int]) -> None:
+        """Start the ready agents' new macro-actions (their Mac-CERTs books restart)."""
         if self.done:
             raise RuntimeError("the episode is over; call reset() first")
-        d = self.domain
         chosen = self.check_actions(actions)
-        status = d.status
+        d = self.domain
         for i in range(self.n):
             if self.ready[i]:
                 self.macro[i] = chosen[i]
-                status[i] = RUNNING
+                d.status[i] = RUNNING
                 self.agent_reward[i] = 0.0
                 self.agent_discount[i] = 1.0
                 self.agent_duration[i] = 0
                 d.start(i, chosen[i])
-        reward, terminated = d.tick()
+
+    def _advance(self, one_tick: bool = False) -> tuple[float, float, int]:
+        """Tick until some agent is ready or the episode ends (or just once).
+
+        Returns the span's discounted reward (from its first tick), undiscounted
+        reward and length, and books the span into every agent's running
+        Mac-CERTs totals: an agent whose macro-action began ``k`` ticks before
+        the span gains ``gamma**k`` times the span's discounted reward.
+        """
+        d = self.domain
+        status = d.status
         gamma = self.gamma
+        horizon = self.horizon
+        t = self.t
+        discounted = undiscounted = 0.0
+        discount = 1.0
+        while True:
+            reward, terminated = d.tick()
+            discounted += discount * reward
+            discount *= gamma
+            undiscounted += reward
+            t += 1
+            if one_tick or terminated or t >= horizon or any(status):
+                break
+        span = t - self.t
+        self.episode_discounted_return += self._episode_discount * discounted
+        self._episode_discount *= discount
+        self.episode_return += undiscounted
         for i in range(self.n):
-            self.agent_reward[i] += self.agent_discount[i] * reward
-            self.agent_discount[i] *= gamma
-            self.agent_duration[i] += 1
-        self.episode_return += reward
-        self.episode_discounted_return += self._episode_discount * reward
-        self._episode_discount *= gamma
-        self.t += 1
+            self.agent_reward[i] += self.agent_discount[i] * discounted
+            self.agent_discount[i] *= discount
+            self.agent_duration[i] += span
+        self.t = t
         self.terminated = bool(terminated)
-        self.truncated = not self.terminated and self.t >= self.horizon
+        self.truncated = not self.terminated and t >= horizon
         self.done = self.terminated or self.truncated
-        if self.done:
-            self.ready = [True] * self.n
-        else:
-            self.ready = [s != RUNNING for s in status]
+        self.ready = [True] * self.n if self.done else [s != RUNNING for s in status]
         for i in range(self.n):
             if self.ready[i]:
                 self.obs[i] = d.observe(i)
-        return reward
+        return discounted, undiscounted, span
+
+    def tick(self, actions: Sequence[int]) -> float:
+        """Start the ready agents' macro-actions and advance exactly one tick.
+
+        Returns the team reward of the tick.  Afterwards ``self.ready`` says
+        which agents' macro-actions ended on this tick (all, if the episode did).
+        """
+        self._begin(actions)
+        return self._advance(one_tick=True)[1]
 
     def step(self, actions: Sequence[int]) -> Decision:
         """Advance to the next decision point: the first tick where an agent is ready."""
-        joint_reward = 0.0
-        joint_discount = 1.0
-        undiscounted = 0.0
-        start_t = self.t
-        while True:
-            reward = self.tick(actions)
-            joint_reward += joint_discount * reward
-            joint_discount *= self.gamma
-            undiscounted += reward
-            if self.done or any(self.ready):
-                return self._decision(joint_reward, self.t - start_t, undiscounted)
+        self._begin(actions)
+        discounted, undiscounted, span = self._advance()
+        return self._decision(discounted, span, undiscounted)
 
     def _decision(self, joint_reward: float, joint_duration: int, reward: float) -> Decision:
         return Decision(
             obs=list(self.obs),
             state=self.domain.state(),
-            ready=np.array(self.ready, dtype=bool),
-            macro=np.array(self.macro, dtype=np.int64),
-            status=np.array(self.domain.status, dtype=np.int8),
-            agent_reward=np.array(self.agent_reward, dtype=np.float64),
-            agent_duration=np.array(self.agent_duration, dtype=np.int64),
+            ready=tuple(self.ready),
+            macro=tuple(self.macro),
+            status=tuple(self.domain.status),
+            agent_reward=tuple(self.agent_reward),
+            agent_duration=tuple(self.agent_duration),
             joint_reward=joint_reward,
             joint_duration=joint_duration,
             reward=reward,

@@ -19,6 +19,7 @@ import difflib
 import importlib
 from dataclasses import dataclass
 from functools import cache
+from pathlib import Path
 from types import ModuleType
 from typing import Any
 
@@ -62,12 +63,22 @@ def entries() -> dict[str, Entry]:
         scenario = load_scenario(path)
         if scenario.id in out:
             raise ScenarioFileError(f"{path}: field 'id' {scenario.id!r} is already used by {out[scenario.id].scenario.path}")
-        try:
-            module = importlib.import_module(f"twin.domains.{scenario.domain}")
-        except ModuleNotFoundError as exc:
-            raise ScenarioFileError(f"{path}: field 'domain' names no domain module ({scenario.domain!r})") from exc
-        out[scenario.id] = Entry(scenario, module)
+        out[scenario.id] = Entry(scenario, _domain_module(scenario))
     return out
+
+
+def _file_entry(path: str) -> Entry:
+    if not Path(path).is_file():
+        raise UnknownScenarioError(f"no scenario file {path}")
+    scenario = load_scenario(Path(path))
+    return Entry(scenario, _domain_module(scenario))
+
+
+def _domain_module(scenario: Scenario) -> ModuleType:
+    try:
+        return importlib.import_module(f"twin.domains.{scenario.domain}")
+    except ModuleNotFoundError as exc:
+        raise ScenarioFileError(f"{scenario.path}: field 'domain' names no domain module ({scenario.domain!r})") from exc
 
 
 def scenario_ids() -> list[str]:
@@ -75,6 +86,9 @@ def scenario_ids() -> list[str]:
 
 
 def entry(scenario_id: str) -> Entry:
+    """The registered scenario ``scenario_id``, or a scenario file given by its path."""
+    if scenario_id.endswith(".toml"):
+        return _file_entry(str(Path(scenario_id).resolve()))
     table = entries()
     if scenario_id not in table:
         close = difflib.get_close_matches(scenario_id, table, n=3, cutoff=0.4)
@@ -117,4 +131,4 @@ def make(scenario_id: str, fidelity: str = "abstract", **options: Any):
     domain = item.module.build(item.scenario, resolved)
     if horizon is not None and horizon < 1:
         raise OptionError(f"option 'horizon' must be at least 1, got {horizon}")
-    return MacroParallelEnv(domain, scenario_id, item.version, {**resolved, "horizon": horizon or domain.horizon})
+    return MacroParallelEnv(domain, item.scenario.id, item.version, {**resolved, "horizon": horizon or domain.horizon})

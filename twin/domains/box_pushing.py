@@ -31,7 +31,7 @@ PRIMITIVE_ACTIONS = ("Move-Forward", "Turn-Left", "Turn-Right", "Stay")
 PUSH, TURN_LEFT, TURN_RIGHT, STAY = 4, 5, 6, 7
 FORWARD = 0
 SB0, SB1, BB = 0, 1, 2
-OBS_SMALL_BOX, OBS_BIG_BOX, OBS_EMPTY, OBS_WALL, OBS_TEAMMATE = range(5)
+ONE_HOT = ((1.0, 0.0, 0.0, 0.0), (0.0, 1.0, 0.0, 0.0), (0.0, 0.0, 1.0, 0.0), (0.0, 0.0, 0.0, 1.0))
 
 
 def layout(n: int) -> tuple[list[tuple[int, int, int]], list[list[int]], list[tuple[int, int]]]:
@@ -192,27 +192,23 @@ class BoxPushing(Domain):
         return 0.0
 
     def observe(self, agent: int) -> np.ndarray:
-        obs = np.zeros(5, np.float32)
         dc, dr = STEP[self.ori[agent]]
         col, row = self.pos[agent][0] + dc, self.pos[agent][1] + dr
         k = self.box_at(col, row)
-        if k >= 0:
-            obs[OBS_BIG_BOX if k == BB else OBS_SMALL_BOX] = 1.0
-        if not self.inside(col, row):
-            obs[OBS_WALL] = 1.0
-        if self.pos[1 - agent] == [col, row]:
-            obs[OBS_TEAMMATE] = 1.0
-        if not obs.any():
-            obs[OBS_EMPTY] = 1.0
-        return obs
+        small, big = float(0 <= k < BB), float(k == BB)
+        wall = 0.0 if 0 <= col < self.n and 0 <= row < self.n else 1.0
+        mate = 1.0 if self.pos[1 - agent] == [col, row] else 0.0
+        empty = 0.0 if small or big or wall or mate else 1.0
+        return np.array((small, big, empty, wall, mate), np.float32)
 
     def state(self) -> np.ndarray:
         n = self.n
         out = []
         for (col, row), ori in zip(self.pos, self.ori):
-            out += [(col + 0.5) / n, (row + 0.5) / n, *(1.0 if o == ori else 0.0 for o in range(4))]
+            out += ((col + 0.5) / n, (row + 0.5) / n)
+            out += ONE_HOT[ori]
         for k, (col, row) in enumerate(self.boxes):
-            out += [(col + (1.0 if k == BB else 0.5)) / n, (row + 0.5) / n]
+            out += ((col + (1.0 if k == BB else 0.5)) / n, (row + 0.5) / n)
         return np.array(out, np.float32)
 
     def succeeded(self) -> bool:
