@@ -1,1 +1,1 @@
-"""Placeholder package; see SPEC §1."""
+"""PyTorch macro-action learners; they use only the public API of ``twin``."""
