@@ -131,6 +131,8 @@ class MacroEngine:
         self.horizon = int(horizon if horizon is not None else domain.horizon)
         self.gamma = float(domain.gamma)
         self._seeded = False
+        self._n_actions = [len(names) for names in domain.action_names]
+        self._masked = type(domain).action_mask is not Domain.action_mask
         self.t = 0
         self.done = True
 
@@ -163,27 +165,28 @@ class MacroEngine:
         if len(actions) != self.n:
             raise ActionError(f"expected {self.n} actions (one per agent {list(self.domain.agents)}), got {len(actions)}")
         chosen = list(self.macro)
-        for i in range(self.n):
-            if not self.ready[i]:
-                continue
-            a = actions[i]
-            n_actions = len(self.domain.action_names[i])
-            try:
-                a_int = int(a)
-            except (TypeError, ValueError):
-                a_int = None
-            if a_int is None or a_int != a or not 0 <= a_int < n_actions:
-                raise ActionError(
-                    f"agent {self.domain.agents[i]!r} is ready and needs an action in 0..{n_actions - 1}, got {a!r}"
-                )
-            mask = self.domain.action_mask(i)
-            if mask is not None and not mask[a_int]:
-                raise ActionError(
-                    f"agent {self.domain.agents[i]!r}: action {a_int} "
-                    f"({self.domain.action_names[i][a_int]}) is masked out in this state"
-                )
-            chosen[i] = a_int
+        for i, ready in enumerate(self.ready):
+            if ready:
+                a = actions[i]
+                fast = type(a) is int and 0 <= a < self._n_actions[i] and not self._masked
+                chosen[i] = a if fast else self._checked(i, a)
         return chosen
+
+    def _checked(self, i: int, a) -> int:
+        n_actions = self._n_actions[i]
+        agent = self.domain.agents[i]
+        try:
+            a_int = int(a)
+        except (TypeError, ValueError):
+            a_int = None
+        if a_int is None or a_int != a or not 0 <= a_int < n_actions:
+            raise ActionError(f"agent {agent!r} is ready and needs an action in 0..{n_actions - 1}, got {a!r}")
+        mask = self.domain.action_mask(i)
+        if mask is not None and not mask[a_int]:
+            raise ActionError(
+                f"agent {agent!r}: action {a_int} ({self.domain.action_names[i][a_int]}) is masked out in this state"
+            )
+        return a_int
 
     def _begin(self, actions: Sequence[int]) -> None:
         """Start the ready agents' new macro-actions (their Mac-CERTs books restart)."""
@@ -191,14 +194,15 @@ class MacroEngine:
             raise RuntimeError("the episode is over; call reset() first")
         chosen = self.check_actions(actions)
         d = self.domain
-        for i in range(self.n):
-            if self.ready[i]:
-                self.macro[i] = chosen[i]
+        for i, ready in enumerate(self.ready):
+            if ready:
+                a = chosen[i]
+                self.macro[i] = a
                 d.status[i] = RUNNING
                 self.agent_reward[i] = 0.0
                 self.agent_discount[i] = 1.0
                 self.agent_duration[i] = 0
-                d.start(i, chosen[i])
+                d.start(i, a)
 
     def _advance(self, one_tick: bool = False) -> tuple[float, float, int]:
         """Tick until some agent is ready or the episode ends (or just once).
