@@ -139,20 +139,23 @@ _NAV_CACHE_LIMIT = 100_000
 _NAV_CACHES: dict[tuple[int, int], dict] = {}  # per grid shape: (passable, agents, start, target) -> action
 
 
-def _heap_push(heap: list, node: tuple) -> None:
-    """heapq.heappush with the reference's node order (``a < b`` iff ``key_a <= key_b``)."""
-    heap.append(node)
-    pos = len(heap) - 1
+def _sift_towards_root(heap: list, pos: int, node: tuple) -> None:
+    """Place ``node`` at ``pos`` or above, moving parents with a key >= its own down."""
     key = node[0]
     while pos > 0:
         parent_pos = (pos - 1) >> 1
         parent = heap[parent_pos]
-        if key <= parent[0]:
-            heap[pos] = parent
-            pos = parent_pos
-            continue
-        break
+        if not key <= parent[0]:
+            break
+        heap[pos] = parent
+        pos = parent_pos
     heap[pos] = node
+
+
+def _heap_push(heap: list, node: tuple) -> None:
+    """heapq.heappush with the reference's node order (``a < b`` iff ``key_a <= key_b``)."""
+    heap.append(node)
+    _sift_towards_root(heap, len(heap) - 1, node)
 
 
 def _heap_pop(heap: list) -> tuple:
@@ -171,16 +174,7 @@ def _heap_pop(heap: list) -> tuple:
         heap[pos] = heap[child]
         pos = child
         child = 2 * pos + 1
-    key = last[0]
-    while pos > 0:
-        parent_pos = (pos - 1) >> 1
-        parent = heap[parent_pos]
-        if key <= parent[0]:
-            heap[pos] = parent
-            pos = parent_pos
-            continue
-        break
-    heap[pos] = last
+    _sift_towards_root(heap, pos, last)
     return top
 
 
