@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import argparse
 import ast
+import subprocess
 import sys
+from pathlib import Path
 from typing import Any, Sequence
 
 from tqdm import tqdm
@@ -52,10 +54,15 @@ def _policy(name: str, env, seed: int):
 def cmd_rollout(args: argparse.Namespace) -> int:
     env = registry.make(args.scenario, **dict(args.option))
     policy = _policy(args.policy, env, args.seed)
-    results = [
-        run_episode(env, policy, seed=args.seed + k)
-        for k in tqdm(range(args.episodes), desc=f"{args.scenario} {args.policy}", disable=args.episodes < 20)
-    ]
+    recorder = _recorder(args, env)
+    results = []
+    for k in tqdm(range(args.episodes), desc=f"{args.scenario} {args.policy}", disable=args.episodes < 20):
+        if recorder is not None:
+            recorder.attach() if k % args.record_every == 0 else recorder.detach()
+        results.append(run_episode(env, policy, seed=args.seed + k))
+    if recorder is not None:
+        recorder.close()
+        print(f"recorded {len(range(0, args.episodes, args.record_every))} episode(s) to {args.record}")
     s = summarise(results)
     print(f"scenario {args.scenario} (version {env.version}) policy {args.policy}, {s.episodes} episodes")
     print(f"mean return            {s.mean_return:.2f}")
@@ -63,6 +70,26 @@ def cmd_rollout(args: argparse.Namespace) -> int:
     print(f"success rate           {s.success_rate:.2f}")
     print(f"mean episode ticks     {s.mean_ticks:.1f}")
     return 0
+
+
+def _recorder(args: argparse.Namespace, env):
+    if not args.record:
+        return None
+    if args.record_every < 1:
+        raise ValueError(f"--record-every must be at least 1, got {args.record_every}")
+    from twin.viz.recorder import EpisodeRecorder
+
+    return EpisodeRecorder(args.record, env)
+
+
+def cmd_view(args: argparse.Namespace) -> int:
+    path = Path(args.recording)
+    if not path.is_file():
+        raise ValueError(f"no recording file {path}")
+    try:
+        return subprocess.call([sys.executable, "-m", "rerun", str(path)])
+    except OSError as exc:
+        raise ValueError(f"cannot start the rerun viewer: {exc}") from exc
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -79,7 +106,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--option", "-o", type=_parse_option, action="append", default=[],
                    help="scenario option NAME=VALUE, e.g. -o grid=10 -o primitive=True")
+    p.add_argument("--record", metavar="FILE.rrd", help="write the episodes to a rerun recording")
+    p.add_argument("--record-every", type=int, default=1, metavar="K", help="record only every K-th episode")
     p.set_defaults(func=cmd_rollout)
+
+    p = sub.add_parser("view", help="open a recording in the rerun viewer")
+    p.add_argument("recording", metavar="FILE.rrd")
+    p.set_defaults(func=cmd_view)
     return parser
 
 

@@ -22,7 +22,7 @@ from __future__ import annotations
 import random
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import Mapping, Sequence
+from typing import Mapping, Protocol, Sequence
 
 import numpy as np
 
@@ -122,14 +122,29 @@ class Decision:
         return self.terminated or self.truncated
 
 
+class EngineObserver(Protocol):
+    """Lifecycle hooks for watching an episode (recorders, loggers); all optional."""
+
+    def episode_started(self, engine: "MacroEngine") -> None: ...
+
+    def macro_started(self, engine: "MacroEngine", agent: int) -> None: ...
+
+    def after_tick(self, engine: "MacroEngine", reward: float) -> None: ...
+
+
 class MacroEngine:
-    """Runs a :class:`Domain` tick by tick and keeps the macro-action books."""
+    """Runs a :class:`Domain` tick by tick and keeps the macro-action books.
+
+    ``observers`` receive the :class:`EngineObserver` hooks; with none attached
+    the engine advances whole spans of ticks without per-tick Python calls.
+    """
 
     def __init__(self, domain: Domain, horizon: int | None = None) -> None:
         self.domain = domain
         self.n = len(domain.agents)
         self.horizon = int(horizon if horizon is not None else domain.horizon)
         self.gamma = float(domain.gamma)
+        self.observers: list[EngineObserver] = []
         self._seeded = False
         self._n_actions = [len(names) for names in domain.action_names]
         self._masked = type(domain).action_mask is not Domain.action_mask
@@ -158,6 +173,8 @@ class MacroEngine:
         self.episode_discounted_return = 0.0
         self._episode_discount = 1.0
         self.obs = [d.observe(i) for i in range(self.n)]
+        for observer in self.observers:
+            observer.episode_started(self)
         return self._decision(0.0, 0, 0.0)
 
     def check_actions(self, actions: Sequence[int]) -> list[int]:
@@ -203,6 +220,8 @@ class MacroEngine:
                 self.agent_discount[i] = 1.0
                 self.agent_duration[i] = 0
                 d.start(i, a)
+                for observer in self.observers:
+                    observer.macro_started(self, i)
 
     def _advance(self, one_tick: bool = False) -> tuple[float, float, int]:
         """Tick until some agent is ready or the episode ends (or just once).
@@ -243,6 +262,8 @@ class MacroEngine:
         for i in range(self.n):
             if self.ready[i]:
                 self.obs[i] = d.observe(i)
+        for observer in self.observers:
+            observer.after_tick(self, undiscounted)
         return discounted, undiscounted, span
 
     def tick(self, actions: Sequence[int]) -> float:
@@ -257,8 +278,20 @@ class MacroEngine:
     def step(self, actions: Sequence[int]) -> Decision:
         """Advance to the next decision point: the first tick where an agent is ready."""
         self._begin(actions)
-        discounted, undiscounted, span = self._advance()
-        return self._decision(discounted, span, undiscounted)
+        if not self.observers:
+            discounted, undiscounted, span = self._advance()
+            return self._decision(discounted, span, undiscounted)
+        discounted = undiscounted = 0.0
+        discount = 1.0
+        span = 0
+        while True:
+            tick_reward = self._advance(one_tick=True)[1]
+            discounted += discount * tick_reward
+            discount *= self.gamma
+            undiscounted += tick_reward
+            span += 1
+            if self.done or any(self.ready):
+                return self._decision(discounted, span, undiscounted)
 
     def _decision(self, joint_reward: float, joint_duration: int, reward: float) -> Decision:
         return Decision(

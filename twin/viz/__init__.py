@@ -1,0 +1,1 @@
+"""Episode visualization with rerun (SPEC §7): recordings written through a file sink."""

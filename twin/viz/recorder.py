@@ -1,0 +1,98 @@
+"""Record episodes to a rerun ``.rrd`` file as they run.
+
+:class:`EpisodeRecorder` is an engine observer: attached to an environment's
+engine, it logs the scene after every tick (drawn by the scenario's domain
+drawer in :mod:`twin.viz`), the team reward and return, and each agent's
+macro-action timeline — a text event when a macro-action starts and when it
+ends (with its status and duration) plus a per-tick series of the running
+macro-action's index.  Entity paths:
+
+* ``scene/...`` — the domain's drawing (static geometry logged once),
+* ``team/reward``, ``team/return`` — one row per tick,
+* ``macro/<agent>`` — the running macro-action index, one row per tick,
+* ``timeline/<agent>`` — start and end events.
+
+Timelines: ``tick`` counts ticks across all recorded episodes (so several
+episodes share one file without overlap), ``episode`` is the episode index
+and ``episode_tick`` the tick within the episode.  Data goes to disk as it is
+logged, so long runs do not grow memory.
+"""
+
+from __future__ import annotations
+
+import importlib
+from pathlib import Path
+
+import rerun as rr
+
+from twin.core import STATUS_NAMES, MacroEngine
+from twin.env import MacroParallelEnv
+from twin.registry import entry
+
+
+def drawer_for(env: MacroParallelEnv):
+    """The drawing module of the scenario's domain (``twin.viz.<domain>``)."""
+    domain_module = entry(env.scenario_id).scenario.domain
+    return importlib.import_module(f"twin.viz.{domain_module}")
+
+
+class EpisodeRecorder:
+    """Writes the episodes of one environment to a rerun recording file."""
+
+    def __init__(self, path: str | Path, env: MacroParallelEnv) -> None:
+        self.path = Path(path)
+        self.env = env
+        self.drawer = drawer_for(env)
+        self.stream = rr.RecordingStream("macro-twin", recording_id=f"{env.scenario_id}-{self.path.stem}")
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.stream.save(str(self.path))
+        self.stream.log("scenario", rr.TextDocument(f"{env.scenario_id} version {env.version}"), static=True)
+        self.drawer.draw_static(self.stream, env.domain)
+        self.names = env.possible_agents
+        self.tick = 0
+        self.episode = -1
+        self.started_at = [0] * len(self.names)
+
+    def attach(self) -> None:
+        if self not in self.env.engine.observers:
+            self.env.engine.observers.append(self)
+
+    def detach(self) -> None:
+        if self in self.env.engine.observers:
+            self.env.engine.observers.remove(self)
+
+    def _set_time(self, engine: MacroEngine) -> None:
+        self.stream.set_time("tick", sequence=self.tick)
+        self.stream.set_time("episode", sequence=self.episode)
+        self.stream.set_time("episode_tick", sequence=engine.t)
+
+    def episode_started(self, engine: MacroEngine) -> None:
+        self.episode += 1
+        self._set_time(engine)
+        self.drawer.draw(self.stream, engine.domain, engine)
+
+    def macro_started(self, engine: MacroEngine, agent: int) -> None:
+        self._set_time(engine)
+        self.started_at[agent] = engine.t
+        name = engine.domain.action_names[agent][engine.macro[agent]]
+        self.stream.log(f"timeline/{self.names[agent]}", rr.TextLog(f"start {name}", level="INFO"))
+
+    def after_tick(self, engine: MacroEngine, reward: float) -> None:
+        self.tick += 1
+        self._set_time(engine)
+        domain = engine.domain
+        self.stream.log("team/reward", rr.Scalars(reward))
+        self.stream.log("team/return", rr.Scalars(engine.episode_return))
+        for i, name in enumerate(self.names):
+            self.stream.log(f"macro/{name}", rr.Scalars(float(engine.macro[i])))
+            if engine.ready[i]:
+                macro = domain.action_names[i][engine.macro[i]]
+                status = STATUS_NAMES[domain.status[i]]
+                ticks = engine.t - self.started_at[i]
+                self.stream.log(f"timeline/{name}", rr.TextLog(f"end {macro} {status} after {ticks} ticks", level="INFO"))
+        self.drawer.draw(self.stream, domain, engine)
+
+    def close(self) -> None:
+        self.detach()
+        self.stream.flush()
+        self.stream.disconnect()
