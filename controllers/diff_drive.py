@@ -1,0 +1,159 @@
+"""Differential-drive path tracker: follows a polyline with turn-in-place at sharp corners.
+
+Goal: a path ``[(x, y), ...]`` (the first point may be the robot's position).
+Each control tick the tracker turns toward the next vertex in place while the
+heading error is large, otherwise drives toward a look-ahead point on the
+current segment with a proportional heading correction, limited by the robot's
+top speed, yaw rate and acceleration and slowed before corners and the end.
+It succeeds when the robot is within ``tolerance`` of the last vertex (and has
+stopped), fails when it makes no progress for ``stuck_seconds``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from controllers.handles import MobileBase, wrap
+from controllers.protocol import Controller, Sim, Status
+
+
+@dataclass(frozen=True)
+class PathGoal:
+    path: tuple[tuple[float, float], ...]
+    tolerance: float = 0.05
+    final_yaw: float | None = None  # turn to this heading on arrival (None: any)
+
+
+class DiffDriveTracker(Controller):
+    """Follows a 2-D path with a differential-drive base."""
+
+    turn_in_place = 0.45  # rad: larger heading errors are turned out on the spot
+    lookahead = 0.25  # m
+    heading_gain = 3.0
+    stuck_seconds = 3.0
+    stuck_progress = 0.02  # m (or rad x 0.2) of progress that counts
+
+    def __init__(self, sim: Sim, base: MobileBase) -> None:
+        super().__init__(sim)
+        self.base = base
+        p = base.params
+        self.vmax, self.wmax, self.amax = p.max_speed, p.max_yaw_rate, p.max_accel
+        self.alpha_max = 2.0 * p.max_accel / max(p.track, 1e-3)
+        self._v = self._w = 0.0
+
+    # -- life cycle ------------------------------------------------------------------------
+
+    def _start(self, goal) -> Status | None:
+        if not isinstance(goal, PathGoal):
+            goal = PathGoal(tuple(tuple(map(float, p)) for p in goal))
+        self.goal = goal
+        self.path = [tuple(map(float, p)) for p in goal.path]
+        if not self.path:
+            return self.fail("empty path")
+        x, y, _ = self.base.pose()
+        self.k = 0  # index of the vertex being driven to
+        while self.k < len(self.path) - 1 and math.dist(self.path[self.k], (x, y)) < goal.tolerance:
+            self.k += 1
+        self._v, self._w = self.base.speed()
+        self._best = math.inf
+        self._best_tick = 0
+        self._arrived = False
+        return None
+
+    def _step(self) -> Status:
+        x, y, th = self.base.pose()
+        goal = self.goal
+        last = len(self.path) - 1
+        # advance past reached vertices
+        while self.k < last and math.dist(self.path[self.k], (x, y)) < max(0.08, goal.tolerance):
+            self.k += 1
+        tx, ty = self.path[self.k]
+        dist_end = math.dist((x, y), self.path[last])
+        remaining = math.dist((x, y), (tx, ty)) + sum(
+            math.dist(self.path[i], self.path[i + 1]) for i in range(self.k, last)
+        )
+        if self.k == last and dist_end < goal.tolerance:
+            self._arrived = True
+        if self._arrived:
+            if goal.final_yaw is not None and abs(wrap(goal.final_yaw - th)) > 0.05:
+                err = wrap(goal.final_yaw - th)
+                self._drive(0.0, self._turn_rate(err))
+                progress = remaining + 0.2 * abs(err)
+            else:
+                self._drive(0.0, 0.0)
+                v, w = self.base.speed()
+                if abs(v) < 0.03 and abs(w) < 0.1:
+                    self.base.stop()
+                    return Status.SUCCEEDED
+                progress = self._best  # braking counts as progress
+                self._best_tick = self.ticks
+        else:
+            heading = math.atan2(ty - y, tx - x)
+            err = wrap(heading - th)
+            if abs(err) > self.turn_in_place:
+                self._drive(0.0, self._turn_rate(err))
+            else:
+                # look ahead along the current segment
+                px, py = self._lookahead(x, y)
+                err_la = wrap(math.atan2(py - y, px - x) - th)
+                v = min(self.vmax, math.sqrt(2.0 * self.amax * max(self._stop_distance(x, y), 0.0)))
+                v *= max(0.0, math.cos(err_la))
+                self._drive(v, self.heading_gain * err_la)
+            progress = remaining + 0.2 * abs(err)
+        if progress < self._best - self.stuck_progress:
+            self._best, self._best_tick = progress, self.ticks
+        elif (self.ticks - self._best_tick) * self.sim.control_dt > self.stuck_seconds:
+            self.base.stop()
+            return self.fail(f"stuck at ({x:.2f}, {y:.2f}): no progress for {self.stuck_seconds:.0f} s")
+        return Status.RUNNING
+
+    def _stop(self) -> None:
+        self.base.stop()
+        self._v = self._w = 0.0
+
+    def _hold(self) -> None:
+        self.base.stop()
+
+    # -- helpers ---------------------------------------------------------------------------
+
+    def _turn_rate(self, err: float) -> float:
+        # slow down before the heading is reached: w = sqrt(2 alpha |err|)
+        w = min(self.wmax, math.sqrt(2.0 * self.alpha_max * abs(err)), 4.0 * abs(err) + 0.05)
+        return math.copysign(w, err)
+
+    def _stop_distance(self, x: float, y: float) -> float:
+        """Distance to the next place the robot must stop: the end or a sharp corner."""
+        d = math.dist((x, y), self.path[self.k])
+        for i in range(self.k, len(self.path) - 1):
+            a, b, c = self.path[i - 1] if i > 0 else (x, y), self.path[i], self.path[i + 1]
+            turn = abs(wrap(math.atan2(c[1] - b[1], c[0] - b[0]) - math.atan2(b[1] - a[1], b[0] - a[0])))
+            if turn > self.turn_in_place:
+                return d
+            d += math.dist(b, c)
+        return d
+
+    def _lookahead(self, x: float, y: float) -> tuple[float, float]:
+        k = self.k
+        bx, by = self.path[k]
+        ax, ay = self.path[k - 1] if k > 0 else (x, y)
+        sx, sy = bx - ax, by - ay
+        seg = math.hypot(sx, sy)
+        if seg < 1e-9:
+            return bx, by
+        t = ((x - ax) * sx + (y - ay) * sy) / (seg * seg)
+        t = min(1.0, max(0.0, t) + self.lookahead / seg)
+        return ax + t * sx, ay + t * sy
+
+    def _drive(self, v: float, w: float) -> None:
+        dt = self.sim.control_dt
+        w = max(-self.wmax, min(self.wmax, w))
+        dv = self.amax * dt
+        dw = self.alpha_max * dt
+        self._v = min(self._v + dv, max(self._v - dv, v))
+        self._w = min(self._w + dw, max(self._w - dw, w))
+        self.base.command(self._v, self._w)
+
+    def drive(self, v: float, w: float) -> None:
+        """Direct velocity command (through the same ramps), for tests and teleoperation."""
+        self._drive(v, w)

@@ -1,0 +1,236 @@
+"""Robot handles: a robot inside a compiled MuJoCo scene, seen by the controllers.
+
+A handle resolves the names a robot's registration gives (bodies, joints,
+actuators, sites, geoms; prefixed by the scene's attachment name, e.g.
+``"turtlebot_0/"``) to ids and addresses once, and offers the few reads and
+writes the controllers need.  Handles know MuJoCo only; they are built by
+``twin.robots.RobotSpec.bind``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+
+class HandleError(ValueError):
+    """A name of a robot's registration is not in the compiled scene."""
+
+
+def _id(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str) -> int:
+    i = mujoco.mj_name2id(model, kind, name)
+    if i < 0:
+        raise HandleError(f"no {kind.name[5:].lower()} named {name!r} in the scene")
+    return i
+
+
+def yaw_of(quat: np.ndarray) -> float:
+    w, x, y, z = quat
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def wrap(angle: float) -> float:
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@dataclass(frozen=True)
+class MobileParams:
+    wheel_radius: float
+    track: float
+    radius: float  # footprint radius about the base origin
+    max_speed: float
+    max_yaw_rate: float
+    max_accel: float
+
+
+class MobileBase:
+    """A differential-drive base on a free joint, with a basket."""
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        data: mujoco.MjData,
+        *,
+        name: str,
+        prefix: str,
+        base_body: str,
+        basket_site: str,
+        wheel_joints: tuple[str, str],
+        wheel_actuators: tuple[str, str],
+        params: MobileParams,
+    ) -> None:
+        self.model, self.data, self.name, self.prefix = model, data, name, prefix
+        self.params = params
+        self.body = _id(model, mujoco.mjtObj.mjOBJ_BODY, prefix + base_body)
+        root = self.body
+        while model.body_parentid[root] != 0:
+            root = model.body_parentid[root]
+        self.root = root
+        free = [j for j in range(model.njnt) if model.jnt_bodyid[j] == root and model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE]
+        if not free:
+            raise HandleError(f"robot {name!r}: its root body has no free joint (attach it with one)")
+        self.qadr = int(model.jnt_qposadr[free[0]])
+        self.dadr = int(model.jnt_dofadr[free[0]])
+        self.basket = _id(model, mujoco.mjtObj.mjOBJ_SITE, prefix + basket_site)
+        self.basket_half = np.array(model.site_size[self.basket][:2], dtype=float)
+        self.wheels = [_id(model, mujoco.mjtObj.mjOBJ_JOINT, prefix + j) for j in wheel_joints]
+        self.actuators = [_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, prefix + a) for a in wheel_actuators]
+        self.wheel_limit = float(params.max_speed / params.wheel_radius)
+        self.geoms = [g for g in range(model.ngeom) if self._in_tree(model.geom_bodyid[g])]
+        self.bodies = [b for b in range(model.nbody) if self._in_tree(b)]
+
+    def _in_tree(self, body: int) -> bool:
+        while body != 0:
+            if body == self.root:
+                return True
+            body = self.model.body_parentid[body]
+        return False
+
+    # -- state -----------------------------------------------------------------------
+
+    def pose(self) -> tuple[float, float, float]:
+        q = self.data.qpos
+        a = self.qadr
+        return float(q[a]), float(q[a + 1]), yaw_of(q[a + 3 : a + 7])
+
+    def speed(self) -> tuple[float, float]:
+        """Forward speed (m/s) and yaw rate (rad/s)."""
+        v = self.data.qvel
+        a = self.dadr
+        _, _, th = self.pose()
+        return float(v[a] * math.cos(th) + v[a + 1] * math.sin(th)), float(v[a + 5])
+
+    def set_pose(self, x: float, y: float, yaw: float) -> None:
+        a = self.qadr
+        z = float(self.data.qpos[a + 2])
+        self.data.qpos[a : a + 7] = [x, y, z, math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]
+        self.data.qvel[self.dadr : self.dadr + 6] = 0.0
+
+    # -- commands --------------------------------------------------------------------
+
+    def command(self, v: float, w: float) -> None:
+        """Drive at forward speed v and yaw rate w (wheel speeds clipped together)."""
+        p = self.params
+        left = (v - w * p.track / 2.0) / p.wheel_radius
+        right = (v + w * p.track / 2.0) / p.wheel_radius
+        top = max(abs(left), abs(right))
+        if top > self.wheel_limit:
+            left, right = left * self.wheel_limit / top, right * self.wheel_limit / top
+        self.data.ctrl[self.actuators[0]] = left
+        self.data.ctrl[self.actuators[1]] = right
+
+    def stop(self) -> None:
+        self.command(0.0, 0.0)
+
+    # -- the basket ------------------------------------------------------------------
+
+    def basket_frame(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.data.site_xpos[self.basket].copy(), self.data.site_xmat[self.basket].reshape(3, 3).copy()
+
+    def in_basket(self, point: np.ndarray, margin: float = 0.0, height: float = 0.15) -> bool:
+        """Whether a world point lies over the basket floor (inside its walls, up to ``height``)."""
+        pos, rot = self.basket_frame()
+        local = rot.T @ (np.asarray(point, dtype=float) - pos)
+        return bool(
+            abs(local[0]) <= self.basket_half[0] - margin
+            and abs(local[1]) <= self.basket_half[1] - margin
+            and -0.01 <= local[2] <= height
+        )
+
+
+@dataclass(frozen=True)
+class ArmParams:
+    home: tuple[float, ...]
+    max_velocity: tuple[float, ...]
+    gripper_open: float
+    gripper_closed: float
+
+
+class Arm:
+    """A position-servoed arm (with torso / base yaw joints) and a two-pad gripper."""
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        data: mujoco.MjData,
+        *,
+        name: str,
+        prefix: str,
+        base_body: str,
+        end_effector: str,
+        joints: tuple[str, ...],
+        actuators: tuple[str, ...],
+        gripper_joints: tuple[str, ...],
+        gripper_actuators: tuple[str, ...],
+        pads: tuple[str, str],
+        clearance_geoms: tuple[str, ...],
+        params: ArmParams,
+    ) -> None:
+        self.model, self.data, self.name, self.prefix = model, data, name, prefix
+        self.params = params
+        self.base = _id(model, mujoco.mjtObj.mjOBJ_BODY, prefix + base_body)
+        self.ee = _id(model, mujoco.mjtObj.mjOBJ_SITE, prefix + end_effector)
+        self.joint_names = tuple(joints)
+        self.joints = [_id(model, mujoco.mjtObj.mjOBJ_JOINT, prefix + j) for j in joints]
+        self.qadr = np.array([model.jnt_qposadr[j] for j in self.joints])
+        self.dadr = np.array([model.jnt_dofadr[j] for j in self.joints])
+        self.actuators = np.array([_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, prefix + a) for a in actuators])
+        self.kp = np.array([model.actuator_gainprm[a][0] for a in self.actuators])
+        self.gripper_joint_names = tuple(gripper_joints)
+        self.gripper_joints = [_id(model, mujoco.mjtObj.mjOBJ_JOINT, prefix + j) for j in gripper_joints]
+        self.gripper_qadr = np.array([model.jnt_qposadr[j] for j in self.gripper_joints])
+        self.gripper_actuators = np.array([_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, prefix + a) for a in gripper_actuators])
+        self.pads = [_id(model, mujoco.mjtObj.mjOBJ_GEOM, prefix + p) for p in pads]
+        self.clearance_geoms = tuple(clearance_geoms)
+        self.ranges = np.array([model.jnt_range[j] if model.jnt_limited[j] else (-np.inf, np.inf) for j in self.joints])
+        root = self.base
+        while model.body_parentid[root] != 0:
+            root = model.body_parentid[root]
+        self.root = root
+
+    def q(self) -> np.ndarray:
+        return self.data.qpos[self.qadr].copy()
+
+    def qd(self) -> np.ndarray:
+        return self.data.qvel[self.dadr].copy()
+
+    def gripper_q(self) -> np.ndarray:
+        return self.data.qpos[self.gripper_qadr].copy()
+
+    def base_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """The pose of the frame the arm's joints hang from (the base body's parent frame)."""
+        parent = self.model.body_parentid[self.base]
+        return self.data.xpos[parent].copy(), self.data.xmat[parent].reshape(3, 3).copy()
+
+    def ee_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.data.site_xpos[self.ee].copy(), self.data.site_xmat[self.ee].reshape(3, 3).copy()
+
+    def command(self, q_des: np.ndarray, tau_ff: np.ndarray | None = None) -> None:
+        """Servo to q_des; a feed-forward torque is added through the servo's set point."""
+        ctrl = np.asarray(q_des, dtype=float)
+        if tau_ff is not None:
+            ctrl = ctrl + np.asarray(tau_ff) / self.kp
+        self.data.ctrl[self.actuators] = ctrl
+
+    def grip(self, opening: float) -> None:
+        self.data.ctrl[self.gripper_actuators] = opening
+
+    def pad_contacts(self, bodies: set[int]) -> tuple[bool, bool]:
+        """Whether each pad touches a geom of one of ``bodies``."""
+        d = self.data
+        n = d.ncon
+        if n == 0:
+            return False, False
+        g1 = d.contact.geom1[:n]
+        g2 = d.contact.geom2[:n]
+        gb = self.model.geom_bodyid
+        wanted = np.zeros(self.model.nbody, dtype=bool)
+        wanted[list(bodies)] = True
+        out = []
+        for pad in self.pads:
+            other = np.concatenate([g2[g1 == pad], g1[g2 == pad]])
+            out.append(bool(other.size and wanted[gb[other]].any()))
+        return out[0], out[1]

@@ -1,0 +1,613 @@
+"""Manipulation: mink IK through grasp waypoints, gripper control, pinocchio gravity feed-forward.
+
+* :class:`Gravity` — pinocchio model built from the robot's own MJCF
+  (``pinocchio.buildModelFromMJCF``); ``g(q)`` is the arm's feed-forward,
+  added through the position servos' set points (force ranges = efforts).
+* :class:`ArmIK` — mink differential IK on the robot's own model placed where
+  the robot stands, with the table top as an obstacle: a
+  :class:`mink.FrameTask` on the end-effector site, a
+  :class:`mink.PostureTask` toward the home posture, and configuration,
+  velocity and collision-avoidance limits (daqp).
+* :class:`Manipulator` — the controller.  Goals: :class:`Reach` (move the end
+  effector to a pose), :class:`Home`, :class:`PickPlace` (pre-grasp, grasp,
+  close until both pads touch the tool — then a weld may assist —, lift, carry
+  over the place, lower, check the release guard, release, retract, home).  A
+  release guard that fails puts the tool back at the fallback place instead
+  and ends ``failed``; so does a missed grasp.  An unreachable target ends
+  ``failed`` when the IK cannot get the end effector there.
+
+All poses are world poses.  End-effector convention (the robot registry's):
+the site's x axis is the approach direction, its y axis the closing direction;
+grasps are top-down (x pointing down) with a yaw about the vertical.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from controllers.handles import Arm, wrap
+from controllers.protocol import Controller, Sim, Status
+
+try:
+    import pinocchio as pin
+except ImportError:  # pragma: no cover - a dependency
+    pin = None
+
+# -- rotations -------------------------------------------------------------------------------
+
+
+def top_down(yaw: float) -> np.ndarray:
+    """Rotation of a top-down end effector: x = -z (approach down), y = closing axis at ``yaw + pi/2``."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    ry = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])
+    return rz @ ry
+
+
+def ee_yaw(rot: np.ndarray) -> float:
+    """The yaw of a (roughly) top-down end effector: angle of its closing axis minus pi/2."""
+    y = rot[:, 1]
+    return math.atan2(y[1], y[0]) - math.pi / 2
+
+
+def closest_yaw(options: list[float], current: float) -> float:
+    return min(options, key=lambda a: abs(wrap(a - current)))
+
+
+def _rot_error(a: np.ndarray, b: np.ndarray) -> float:
+    c = (np.trace(a.T @ b) - 1.0) / 2.0
+    return float(math.acos(max(-1.0, min(1.0, c))))
+
+
+def _quat(rot: np.ndarray) -> np.ndarray:
+    q = np.zeros(4)
+    mujoco.mju_mat2Quat(q, rot.reshape(-1))
+    return q
+
+
+def _slerp(q0: np.ndarray, q1: np.ndarray, t: float) -> np.ndarray:
+    d = float(np.dot(q0, q1))
+    if d < 0:
+        q1, d = -q1, -d
+    if d > 0.9995:
+        q = q0 + t * (q1 - q0)
+        return q / np.linalg.norm(q)
+    th = math.acos(d)
+    return (math.sin((1 - t) * th) * q0 + math.sin(t * th) * q1) / math.sin(th)
+
+
+def _mat(q: np.ndarray) -> np.ndarray:
+    m = np.zeros(9)
+    mujoco.mju_quat2Mat(m, q)
+    return m.reshape(3, 3)
+
+
+# -- gravity compensation ----------------------------------------------------------------------
+
+
+class Gravity:
+    """Generalized gravity of the arm joints, from pinocchio on the robot's own MJCF."""
+
+    def __init__(self, arm: Arm, mjcf_path) -> None:
+        if pin is None:  # pragma: no cover
+            raise ImportError("pinocchio (package 'pin') is required for the arm's feed-forward")
+        self.model = pin.buildModelFromMJCF(str(mjcf_path))
+        self.data = self.model.createData()
+        m = arm.model
+        names = [self.model.names[i] for i in range(1, self.model.njoints)]
+        for n in names:
+            if self.model.joints[self.model.getJointId(n)].nq != 1:
+                raise ValueError(f"pinocchio model of {mjcf_path}: joint {n!r} is not a 1-DoF joint")
+        self.qadr = np.array([m.joint(arm.prefix + n).qposadr[0] for n in names])
+        index = {n: k for k, n in enumerate(names)}
+        self.arm_index = np.array([index[j] for j in arm.joint_names])
+        self.arm = arm
+
+    def q(self) -> np.ndarray:
+        return self.arm.data.qpos[self.qadr]
+
+    def __call__(self, q: np.ndarray | None = None) -> np.ndarray:
+        q = self.q() if q is None else q
+        return pin.computeGeneralizedGravity(self.model, self.data, q)[self.arm_index]
+
+    def forward_kinematics(self, q: np.ndarray | None = None, frame: str = "grip") -> tuple[np.ndarray, np.ndarray]:
+        """Pose of a frame (in the robot's own base frame) by pinocchio."""
+        q = self.q() if q is None else q
+        pin.forwardKinematics(self.model, self.data, q)
+        pin.updateFramePlacements(self.model, self.data)
+        f = self.data.oMf[self.model.getFrameId(frame)]
+        return f.translation.copy(), f.rotation.copy()
+
+
+_gravity_cache: dict[tuple[int, str], Gravity] = {}
+
+
+def gravity_for(arm: Arm, mjcf_path) -> Gravity:
+    key = (id(arm), str(mjcf_path))
+    if key not in _gravity_cache:
+        _gravity_cache[key] = Gravity(arm, mjcf_path)
+    return _gravity_cache[key]
+
+
+def gravity_hold(sim: Sim, arm: Arm, mjcf_path) -> Callable[[], None]:
+    """A callable that holds the arm at its home posture with gravity feed-forward."""
+    grav = gravity_for(arm, mjcf_path)
+    home = np.array(arm.params.home)
+
+    def hold() -> None:
+        arm.command(home, grav())
+
+    return hold
+
+
+# -- IK --------------------------------------------------------------------------------------------
+
+
+class ArmIK:
+    """mink differential IK on the robot alone, placed at its base pose, with box obstacles."""
+
+    def __init__(
+        self,
+        arm: Arm,
+        mjcf_path,
+        obstacles: list[tuple[np.ndarray, np.ndarray]] = (),
+        posture_cost: float = 1e-2,
+        collision_distance: float = 0.02,
+    ) -> None:
+        import mink
+        from dm_control import mjcf
+
+        self.mink = mink
+        self.arm = arm
+        root = mjcf.RootElement(model="ik")
+        robot = mjcf.from_path(str(mjcf_path))
+        prefix = arm.prefix.rstrip("/")
+        robot.model = prefix or "robot"
+        base_pos, base_rot = arm.base_pose()
+        frame = root.attach(robot)
+        frame.pos = base_pos
+        frame.quat = _quat(base_rot)
+        obstacle_names = []
+        for k, (pos, half) in enumerate(obstacles):
+            name = f"obstacle_{k}"
+            root.worldbody.add("geom", name=name, type="box", pos=pos, size=half, contype=1, conaffinity=3)
+            obstacle_names.append(name)
+        self.model = mujoco.MjModel.from_xml_string(root.to_xml_string(), root.get_assets())
+        self.prefix = (robot.model + "/") if robot.model else ""
+        self.config = mink.Configuration(self.model)
+        m = self.model
+        self.qadr = np.array([m.joint(self.prefix + j).qposadr[0] for j in arm.joint_names])
+        self.dadr = np.array([m.joint(self.prefix + j).dofadr[0] for j in arm.joint_names])
+        gq = [m.joint(self.prefix + j).qposadr[0] for j in arm.gripper_joint_names]
+        self.site = self.prefix + arm.model.site(arm.ee).name[len(arm.prefix):]
+        self.frame_task = mink.FrameTask(self.site, "site", position_cost=1.0, orientation_cost=0.5, lm_damping=1e-3)
+        cost = np.full(m.nv, posture_cost)
+        cost[[m.joint(self.prefix + j).dofadr[0] for j in arm.gripper_joint_names]] = 1.0
+        self.posture = mink.PostureTask(m, cost=cost)
+        q0 = self.model.qpos0.copy()
+        q0[self.qadr] = arm.params.home
+        q0[gq] = arm.params.gripper_open
+        self.q_home = q0
+        self.posture.set_target(q0)
+        vel = {j_prefixed: v for j_prefixed, v in zip([self.prefix + j for j in arm.joint_names], arm.params.max_velocity)}
+        self.limits = [mink.ConfigurationLimit(m), mink.VelocityLimit(m, vel)]
+        if obstacle_names and arm.clearance_geoms:
+            pairs = [([self.prefix + g for g in arm.clearance_geoms], obstacle_names)]
+            self.limits.append(
+                mink.CollisionAvoidanceLimit(m, pairs, minimum_distance_from_collisions=0.01,
+                                             collision_detection_distance=collision_distance)
+            )
+        self.config.update(q0)
+
+    def reset(self, q_arm: np.ndarray) -> None:
+        q = self.q_home.copy()
+        q[self.qadr] = q_arm
+        self.config.update(q)
+
+    @property
+    def q(self) -> np.ndarray:
+        return self.config.q[self.qadr].copy()
+
+    def ee(self) -> tuple[np.ndarray, np.ndarray]:
+        T = self.config.get_transform_frame_to_world(self.site, "site")
+        return T.translation().copy(), T.rotation().as_matrix().copy()
+
+    def set_target(self, pos: np.ndarray, rot: np.ndarray) -> None:
+        mink = self.mink
+        self.frame_task.set_target(mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(rot), np.asarray(pos)))
+
+    def step(self, dt: float) -> np.ndarray:
+        """One IK step of length dt toward the current target; returns the new arm joint positions."""
+        v = self.mink.solve_ik(self.config, [self.frame_task, self.posture], dt, "daqp", damping=1e-3, limits=self.limits)
+        self.config.integrate_inplace(v, dt)
+        return self.q
+
+    def solve(self, pos, rot, iterations: int = 60, dt: float = 0.1, tol: float = 2e-3) -> tuple[np.ndarray, bool]:
+        """Iterate to a target from the current IK configuration (keeps it); whether it converged."""
+        self.set_target(pos, rot)
+        for _ in range(iterations):
+            self.step(dt)
+            p, r = self.ee()
+            if np.linalg.norm(p - pos) < tol and _rot_error(r, rot) < 0.03:
+                return self.q, True
+        return self.q, False
+
+
+# -- goals -----------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Reach:
+    """Move the end effector to a world pose (position, rotation) and stay."""
+
+    position: tuple[float, float, float]
+    rotation: np.ndarray | None = None  # default: top-down with yaw 0
+    tolerance: float = 0.01
+
+
+@dataclass(frozen=True)
+class Home:
+    """Return to the home posture."""
+
+
+@dataclass(frozen=True)
+class Place:
+    """Where the tool goes: its frame's (x, y) on a surface at height ``z``; the end-effector yaw chooser."""
+
+    x: float
+    y: float
+    z: float
+    yaw: Callable[[float], float] | float | None = None  # EE yaw, or f(relative tool yaw) -> EE yaw
+
+
+@dataclass(frozen=True)
+class PickPlace:
+    """Pick ``tool`` (a ToolInfo-like: body, bodies, grasp_site, height) and place it."""
+
+    tool: object
+    place: Place | Callable[[], Place]
+    release_ok: Callable[[], bool] | None = None
+    fallback: Place | None = None  # where to put the tool back when the guard says no
+    carry_height: float = 1.1
+
+
+# -- the controller -------------------------------------------------------------------------------
+
+
+class Manipulator(Controller):
+    """mink IK + servo + gravity feed-forward + gripper, through waypoints."""
+
+    linear_speed = 0.35  # m/s along a Cartesian segment
+    angular_speed = 1.2  # rad/s
+    min_segment = 0.4  # s
+    settle = 1.0  # s allowed after a segment's nominal end
+    tolerance = 0.006  # m, end-effector position at a waypoint
+    approach = 0.10  # m above grasp and place poses
+    ik_every = 2  # control ticks per IK step
+
+    def __init__(
+        self,
+        sim: Sim,
+        arm: Arm,
+        mjcf_path,
+        obstacles: list[tuple[np.ndarray, np.ndarray]] = (),
+        welds: dict[int, int] | None = None,
+        reach: float | None = None,
+    ) -> None:
+        super().__init__(sim)
+        self.arm = arm
+        self.gravity = gravity_for(arm, mjcf_path)
+        self.ik = ArmIK(arm, mjcf_path, obstacles)
+        self.welds = dict(welds or {})  # tool body -> weld equality id
+        self.weld_body = int(arm.model.site_bodyid[arm.ee])
+        self.reach = reach
+        self.q_des = np.array(arm.params.home, dtype=float)
+        self.q_next = self.q_des.copy()
+        self.grip_cmd = arm.params.gripper_open
+        self.held: object | None = None
+        self._weld: int | None = None
+        self.log: list[str] = []
+        self.ik_steps = 0
+
+    # -- life cycle ---------------------------------------------------------------------------
+
+    def _start(self, goal) -> Status | None:
+        self.phases: list[tuple] = []
+        self.outcome = Status.SUCCEEDED
+        self.q_des = self.arm.q()
+        self.q_next = self.q_des.copy()
+        self.ik.reset(self.q_des)
+        pos, rot = self.arm.ee_pose()
+        self.ref = (pos, _quat(rot))
+        self.segment = None
+        self.log = []
+        if isinstance(goal, Home):
+            self.phases = [("home",)]
+        elif isinstance(goal, Reach):
+            rot = goal.rotation if goal.rotation is not None else top_down(0.0)
+            if not self._reachable(np.asarray(goal.position)):
+                return self.fail(f"target {tuple(round(v, 3) for v in goal.position)} is out of the arm's reach")
+            self.phases = [("move", np.asarray(goal.position, float), rot, goal.tolerance, "reach")]
+        elif isinstance(goal, PickPlace):
+            self.goal = goal
+            self.phases = [("pick",)]
+        else:
+            raise TypeError(f"unknown manipulation goal {goal!r}")
+        return None
+
+    def _step(self) -> Status:
+        self._servo()
+        while self.phases:
+            phase = self.phases[0]
+            result = getattr(self, "_phase_" + phase[0])(*phase[1:])
+            if result is None:  # still running
+                return Status.RUNNING
+            self.phases.pop(0)
+            if isinstance(result, Status):  # the phase ended the controller
+                return result
+        return self.outcome
+
+    def _stop(self) -> None:
+        self._servo(hold=True)
+
+    def _hold(self) -> None:
+        self._servo(hold=True)
+
+    # -- servo -------------------------------------------------------------------------------
+
+    def _servo(self, hold: bool = False) -> None:
+        """Ramp the set point toward the IK's latest output and add gravity feed-forward."""
+        if not hold:
+            j = (self.ticks - 1) % self.ik_every  # ticks since the last IK step
+            self.q_des = self.q_des + (self.q_next - self.q_des) / (self.ik_every - j)
+        self.arm.command(self.q_des, self.gravity())
+        self.arm.grip(self.grip_cmd)
+
+    def _ik_tick(self) -> bool:
+        return self.ticks % self.ik_every == 0
+
+    # -- phases --------------------------------------------------------------------------------
+
+    def _begin_segment(self, pos: np.ndarray, rot: np.ndarray, speed_scale: float = 1.0) -> None:
+        p0, q0 = self.ref
+        q1 = _quat(rot)
+        dist = float(np.linalg.norm(pos - p0))
+        ang = _rot_error(_mat(q0), rot)
+        duration = max(self.min_segment, dist / (self.linear_speed * speed_scale), ang / self.angular_speed)
+        self.segment = {"p0": p0, "q0": q0, "p1": np.asarray(pos, float), "q1": q1, "T": duration, "t": 0.0}
+
+    def _phase_move(self, pos, rot, tol, what, speed_scale: float = 1.0):
+        if self.segment is None:
+            if not self._reachable(pos):
+                return self._abort(f"{what}: target {tuple(np.round(pos, 3))} is out of the arm's reach")
+            self._begin_segment(pos, rot, speed_scale)
+        seg = self.segment
+        dt = self.sim.control_dt
+        seg["t"] += dt
+        if self._ik_tick():
+            t = min(1.0, (seg["t"] + dt * self.ik_every) / seg["T"])
+            s = 10 * t**3 - 15 * t**4 + 6 * t**5
+            p = seg["p0"] + s * (seg["p1"] - seg["p0"])
+            q = _slerp(seg["q0"], seg["q1"], s)
+            self.ik.set_target(p, _mat(q))
+            self.q_next = self.ik.step(dt * self.ik_every)
+            self.ik_steps += 1
+        if seg["t"] < seg["T"]:
+            return None
+        p_ee, r_ee = self.arm.ee_pose()
+        err = float(np.linalg.norm(p_ee - seg["p1"]))
+        if err < tol and _rot_error(r_ee, _mat(seg["q1"])) < 0.05:
+            self.ref = (seg["p1"], seg["q1"])
+            self.segment = None
+            return True
+        if seg["t"] > seg["T"] + self.settle:
+            p_ik, _ = self.ik.ee()
+            self.segment = None
+            self.ref = (p_ee, _quat(r_ee))
+            if np.linalg.norm(p_ik - seg["p1"]) > tol:
+                return self._abort(f"{what}: the IK cannot reach {tuple(np.round(seg['p1'], 3))} "
+                                   f"(IK error {np.linalg.norm(p_ik - seg['p1']) * 1000:.0f} mm)")
+            if err > 3 * tol:
+                return self._abort(f"{what}: the arm did not get to {tuple(np.round(seg['p1'], 3))} "
+                                   f"(error {err * 1000:.0f} mm)")
+            return True  # close enough after settling
+        return None
+
+    def _phase_home(self):
+        if self.segment is None:
+            self.segment = {"q0": self.q_des.copy(), "q1": np.array(self.arm.params.home, float), "t": 0.0}
+            dq = np.abs(self.segment["q1"] - self.segment["q0"])
+            self.segment["T"] = max(self.min_segment, float(np.max(dq / np.array(self.arm.params.max_velocity))) * 1.6)
+        seg = self.segment
+        seg["t"] += self.sim.control_dt
+        t = min(1.0, seg["t"] / seg["T"])
+        s = 10 * t**3 - 15 * t**4 + 6 * t**5
+        self.q_next = seg["q0"] + s * (seg["q1"] - seg["q0"])
+        self.q_des = self.q_next.copy()
+        if seg["t"] >= seg["T"]:
+            self.segment = None
+            self.ik.reset(self.q_next)
+            pos, rot = self.ik.ee()
+            self.ref = (pos, _quat(rot))
+            return True
+        return None
+
+    def _phase_wait(self, seconds: float):
+        if self.segment is None:
+            self.segment = {"t": 0.0}
+        self.segment["t"] += self.sim.control_dt
+        if self.segment["t"] >= seconds:
+            self.segment = None
+            return True
+        return None
+
+    def _phase_grip(self, opening: float, seconds: float):
+        self.grip_cmd = opening
+        return self._phase_wait(seconds)
+
+    def _phase_close(self, tool):
+        """Close until both pads touch the tool and the fingers stopped; then weld-assist."""
+        arm = self.arm
+        self.grip_cmd = arm.params.gripper_closed
+        if self.segment is None:
+            self.segment = {"t": 0.0, "touch": 0}
+        seg = self.segment
+        seg["t"] += self.sim.control_dt
+        a, b = arm.pad_contacts(set(tool.bodies))
+        fingers = np.abs(arm.data.qvel[[arm.model.jnt_dofadr[j] for j in arm.gripper_joints]])
+        if a and b:
+            seg["touch"] += 1
+        else:
+            seg["touch"] = 0
+        if seg["touch"] >= 3 and float(fingers.max()) < 0.02:
+            self.segment = None
+            self.held = tool
+            self._attach(tool)
+            self.log.append(f"grasped {getattr(tool, 'name', tool)} (both pads touch)")
+            return True
+        if seg["t"] > 1.2:
+            self.segment = None
+            self.grip_cmd = arm.params.gripper_open
+            return self._abort(f"grasp missed: pads touching {a}/{b}")
+        return None
+
+    def _phase_release(self):
+        self._detach()
+        self.held = None
+        return True
+
+    def _phase_pick(self):
+        """Expand a PickPlace into waypoints (computed from the tool's pose now)."""
+        goal: PickPlace = self.goal
+        tool = goal.tool
+        m, d = self.arm.model, self.arm.data
+        gpos = d.site_xpos[tool.grasp_site].copy()
+        grot = d.site_xmat[tool.grasp_site].reshape(3, 3)
+        closing = math.atan2(grot[1, 1], grot[0, 1])  # angle of the grasp site's y axis
+        _, r_now = self.arm.ee_pose()
+        yaw = closest_yaw([closing - math.pi / 2, closing + math.pi / 2], ee_yaw(r_now))
+        rot = top_down(yaw)
+        above = gpos + np.array([0.0, 0.0, self.approach])
+        carry = np.array([gpos[0], gpos[1], max(goal.carry_height, gpos[2] + self.approach)])
+        self.phases[1:1] = [
+            ("grip", self.arm.params.gripper_open, 0.0),
+            ("move", carry if carry[2] > above[2] + 0.02 else above, rot, 0.02, "pre-grasp"),
+            ("move", above, rot, 0.01, "pre-grasp"),
+            ("move", gpos, rot, self.tolerance, "grasp", 0.5),
+            ("close", tool),
+            ("move", gpos + np.array([0.0, 0.0, 0.04]), rot, 0.01, "lift", 0.5),
+            ("move", carry, rot, 0.02, "lift"),
+            ("place",),
+        ]
+        return True
+
+    def _phase_place(self, place: Place | None = None, failing: bool = False):
+        """Carry the held tool over its place, lower it, check the guard, release, retract, home."""
+        goal: PickPlace = self.goal
+        tool = self.held
+        if tool is None:
+            return self._abort("place: no tool in the gripper")
+        if place is None:
+            place = goal.place() if callable(goal.place) else goal.place
+        d = self.arm.data
+        p_ee, r_ee = self.arm.ee_pose()
+        t_pos = d.xpos[tool.body].copy()
+        t_rot = d.xmat[tool.body].reshape(3, 3)
+        # the tool in the hand: its origin and yaw relative to the end effector
+        rel = r_ee.T @ (t_pos - p_ee)
+        rel_yaw = wrap(math.atan2(t_rot[1, 0], t_rot[0, 0]) - ee_yaw(r_ee))
+        if place.yaw is None:
+            yaw = ee_yaw(r_ee)
+        elif callable(place.yaw):
+            yaw = place.yaw(rel_yaw)
+        else:
+            yaw = float(place.yaw)
+        rot = top_down(yaw)
+        target_tool = np.array([place.x, place.y, place.z + 0.005])
+        ee_target = target_tool - rot @ rel
+        above = ee_target + np.array([0.0, 0.0, self.approach])
+        carry = np.array([ee_target[0], ee_target[1], max(goal.carry_height, above[2])])
+        self.phases[1:1] = [
+            ("move", carry, rot, 0.02, "carry"),
+            ("move", above, rot, 0.01, "over the place"),
+            ("move", ee_target, rot, self.tolerance, "lower", 0.5),
+            ("guard", failing),
+        ]
+        return True
+
+    def _phase_guard(self, failing: bool):
+        goal: PickPlace = self.goal
+        if not failing and goal.release_ok is not None and not goal.release_ok():
+            self.log.append("release guard refused: putting the tool back")
+            if goal.fallback is None:
+                return self._abort("release refused and no place to put the tool back", keep_tool=True)
+            self.outcome = Status.FAILED
+            self.reason = "release refused (nothing to release into): the tool was put back"
+            p_ee, r_ee = self.arm.ee_pose()
+            self.phases[1:1] = [
+                ("move", p_ee + np.array([0.0, 0.0, self.approach]), r_ee, 0.02, "lift back"),
+                ("place", goal.fallback, True),
+            ]
+            return True
+        p_ee, r_ee = self.arm.ee_pose()
+        self.phases[1:1] = [
+            ("release",),
+            ("grip", self.arm.params.gripper_open, 0.4),
+            ("move", p_ee + np.array([0.0, 0.0, self.approach]), r_ee, 0.02, "retract"),
+            ("home",),
+        ]
+        return True
+
+    # -- helpers ----------------------------------------------------------------------------------
+
+    def _reachable(self, pos: np.ndarray) -> bool:
+        if self.reach is None:
+            return True
+        base, _ = self.arm.base_pose()
+        return float(np.linalg.norm(np.asarray(pos)[:2] - base[:2])) <= self.reach
+
+    def _abort(self, reason: str, keep_tool: bool = False) -> Status | bool:
+        """Fail: open (unless holding over nothing), retract up and home, then end ``failed``."""
+        self.log.append(reason)
+        self.reason = reason
+        self.outcome = Status.FAILED
+        if self.held is not None and keep_tool:
+            return Status.FAILED
+        if self.held is not None:
+            self._detach()
+            self.held = None
+        p_ee, r_ee = self.arm.ee_pose()
+        self.phases[1:] = [
+            ("grip", self.arm.params.gripper_open, 0.2),
+            ("move", p_ee + np.array([0.0, 0.0, 0.06]), r_ee, 0.03, "retreat"),
+            ("home",),
+        ]
+        self.segment = None
+        return True
+
+    def _attach(self, tool) -> None:
+        eq = self.welds.get(tool.body)
+        if eq is None:
+            return
+        m, d = self.arm.model, self.arm.data
+        b1, b2 = self.weld_body, tool.body
+        # relative pose of the tool in the gripper body's frame, now
+        r1 = d.xmat[b1].reshape(3, 3)
+        rel_pos = r1.T @ (d.xpos[b2] - d.xpos[b1])
+        rel_rot = r1.T @ d.xmat[b2].reshape(3, 3)
+        m.eq_data[eq][0:3] = 0.0
+        m.eq_data[eq][3:6] = rel_pos
+        m.eq_data[eq][6:10] = _quat(rel_rot)
+        m.eq_data[eq][10] = 1.0
+        d.eq_active[eq] = 1
+        self._weld = eq
+
+    def _detach(self) -> None:
+        if self._weld is not None:
+            self.arm.data.eq_active[self._weld] = 0
+            self._weld = None

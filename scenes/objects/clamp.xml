@@ -1,0 +1,22 @@
+<!--
+  Extra-large clamp (YCB 052-like): 210 x 164 x 36 mm, 0.202 kg, lying flat.
+  An F-shaped bar clamp from boxes: a bar along x, a fixed jaw and a sliding jaw
+  with its grip along y.  Frame: origin at the centre of the bounding box's bottom
+  face.  Site "grasp": on the bar between the jaws, pads close along its y axis
+  (across the 30 mm bar), approached from above.
+-->
+<mujoco model="clamp">
+  <default>
+    <default class="tool">
+      <geom contype="5" conaffinity="3" condim="3" friction="1 0.005 0.0001" solref="0.005 1" rgba="0.9 0.2 0.15 1"/>
+    </default>
+  </default>
+  <worldbody>
+    <body name="clamp" childclass="tool">
+      <geom name="bar" type="box" size="0.105 0.015 0.018" pos="0 -0.067 0.018" mass="0.07" rgba="0.2 0.2 0.2 1"/>
+      <geom name="fixed_jaw" type="box" size="0.015 0.067 0.018" pos="-0.09 0.015 0.018" mass="0.045"/>
+      <geom name="sliding_jaw" type="box" size="0.02 0.067 0.018" pos="0.05 0.015 0.018" mass="0.087"/>
+      <site name="grasp" pos="-0.0225 -0.067 0.023" size="0.006" rgba="0 1 0 0.5"/>
+    </body>
+  </worldbody>
+</mujoco>

@@ -1,0 +1,20 @@
+<!--
+  Tape measure (YCB 040-like): 75 x 75 x 45 mm, 0.35 kg, lying flat.
+  Frame: origin at the centre of the bottom face, x and y along the sides.
+  Site "grasp": where the finger pads close (along its y axis), approached from
+  above (-z).  The scene composer attaches the tool with a free joint.
+-->
+<mujoco model="tape_measure">
+  <default>
+    <default class="tool">
+      <geom contype="5" conaffinity="3" condim="3" friction="1 0.005 0.0001" solref="0.005 1"/>
+    </default>
+  </default>
+  <worldbody>
+    <body name="tape_measure" childclass="tool">
+      <geom name="case" type="box" size="0.0375 0.0375 0.0225" pos="0 0 0.0225" mass="0.35" rgba="0.95 0.8 0.1 1"/>
+      <geom name="hook" type="box" size="0.004 0.012 0.006" pos="0.0395 0 0.006" mass="0.0" contype="0" conaffinity="0" rgba="0.6 0.6 0.6 1"/>
+      <site name="grasp" pos="0 0 0.023" size="0.006" rgba="0 1 0 0.5"/>
+    </body>
+  </worldbody>
+</mujoco>
