@@ -6,6 +6,7 @@ import argparse
 import ast
 import subprocess
 import sys
+from importlib.metadata import entry_points
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -113,7 +114,26 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("view", help="open a recording in the rerun viewer")
     p.add_argument("recording", metavar="FILE.rrd")
     p.set_defaults(func=cmd_view)
+    _register_plugins(sub)
     return parser
+
+
+PLUGIN_GROUP = "twin.commands"
+
+
+def _register_plugins(sub) -> None:
+    """Add the subcommands other packages declare in the ``twin.commands`` entry-point group.
+
+    Each entry point names a function ``register(subparsers)``.  This keeps
+    dependencies one-way: e.g. ``learners`` provides ``train`` and ``eval``
+    without ``twin`` importing it.  A plugin that fails to load is reported and
+    skipped, so the built-in commands keep working.
+    """
+    for ep in sorted(entry_points(group=PLUGIN_GROUP), key=lambda e: e.name):
+        try:
+            ep.load()(sub)
+        except Exception as exc:  # a broken plugin must not take the whole CLI down
+            print(f"twin: warning: command plugin {ep.name!r} ({ep.value}) failed to load: {exc}", file=sys.stderr)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

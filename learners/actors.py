@@ -1,0 +1,140 @@
+"""Acting at decision points, batched over several environments.
+
+A controller holds the recurrent memory of every environment slot and, given
+the slots' current decision points, returns one joint action per slot with
+one network forward per network (all slots' ready agents together).
+
+* :class:`DecentralizedController` — one network per agent; agent ``i``'s
+  memory advances only when ``i`` is ready, i.e. over its own macro-observation
+  history (MacDec-POMDP execution).
+* :class:`CentralizedController` — one network over the joint macro-observation;
+  it chooses a joint macro-action conditioned on the still-running agents'
+  macro-actions (Mac-CAC's ``Psi(m | h, m^undone)``, Mac-Cen-Q's conditional argmax).
+
+Modes: ``"explore"`` (the learner's behaviour policy with the current ε),
+``"sample"`` (the learned policy without ε) and ``"greedy"`` (its argmax).
+"""
+
+from __future__ import annotations
+
+from functools import reduce
+from typing import Callable, Protocol, Sequence
+
+import numpy as np
+
+from learners.exploration import epsilon_greedy_probs, epsilon_soft_probs, sample
+from learners.networks import RecurrentNet
+from twin.core import Decision
+
+MODES = ("explore", "sample", "greedy")
+
+# scores (rows, actions), epsilon, allowed mask or None -> probabilities (rows, actions)
+PolicyHead = Callable[[np.ndarray, float, "np.ndarray | None"], np.ndarray]
+
+softmax_head: PolicyHead = epsilon_soft_probs   # actor-critic: ε-soft over the actor's logits
+greedy_head: PolicyHead = epsilon_greedy_probs  # Q-networks: ε-greedy over the Q-values
+
+
+class Controller(Protocol):
+    def initial_memory(self, slots: int) -> list[np.ndarray]: ...
+
+    def reset(self, memory: list[np.ndarray], slot: int) -> None: ...
+
+    def act(
+        self,
+        memory: list[np.ndarray],
+        slots: Sequence[int],
+        decisions: Sequence[Decision],
+        mode: str,
+        epsilon: float,
+        rng: np.random.Generator,
+    ) -> np.ndarray: ...
+
+
+def _choose(scores: np.ndarray, head: PolicyHead, mode: str, epsilon: float,
+            allowed: np.ndarray | None, rng: np.random.Generator) -> np.ndarray:
+    if mode == "greedy":
+        return (scores if allowed is None else np.where(allowed, scores, -np.inf)).argmax(-1)
+    probs = head(scores.astype(np.float64), epsilon if mode == "explore" else 0.0, allowed)
+    return sample(probs, rng)
+
+
+def _busy_actions(decisions: Sequence[Decision]) -> np.ndarray:
+    return np.array([d.macro for d in decisions], dtype=np.int64).reshape(len(decisions), -1)
+
+
+class DecentralizedController:
+    """Each agent acts on its own macro-observation history with its own network.
+
+    ``initial_memory`` (called when a round of episodes starts) also takes a
+    numpy snapshot of the networks, so acting always uses the latest weights.
+    """
+
+    def __init__(self, nets: Sequence[RecurrentNet], head: PolicyHead) -> None:
+        self.nets = list(nets)
+        self.head = head
+
+    def initial_memory(self, slots: int) -> list[np.ndarray]:
+        self.steps = [net.snapshot() for net in self.nets]
+        return [net.initial_memory(slots) for net in self.nets]
+
+    def reset(self, memory: list[np.ndarray], slot: int) -> None:
+        for m in memory:
+            m[slot] = 0.0
+
+    def act(self, memory, slots, decisions, mode, epsilon, rng) -> np.ndarray:
+        actions = _busy_actions(decisions)
+        slots = np.asarray(slots)
+        for i, step in enumerate(self.steps):
+            rows = [r for r, d in enumerate(decisions) if d.ready[i]]
+            if not rows:
+                continue
+            x = np.stack([decisions[r].obs[i] for r in rows])
+            index = slots[rows]
+            scores, memory[i][index] = step(x, memory[i][index])
+            actions[rows, i] = _choose(scores, self.head, mode, epsilon, None, rng)
+        return actions
+
+
+def conditional_mask(ready: np.ndarray, macro: np.ndarray, n_actions: Sequence[int]) -> np.ndarray:
+    """(rows, prod n_actions) bool: joint actions that keep every busy agent's running macro-action.
+
+    ``ready`` (rows, n) and ``macro`` (rows, n); joint index order is
+    ``np.ravel_multi_index`` (C order, agent 0 most significant).
+    """
+    rows = ready.shape[0]
+    per_agent = []
+    for i, size in enumerate(n_actions):
+        m = np.zeros((rows, size), dtype=bool)
+        m[ready[:, i]] = True
+        busy = np.flatnonzero(~ready[:, i])
+        m[busy, macro[busy, i]] = True
+        shape = [rows] + [1] * len(n_actions)
+        shape[1 + i] = size
+        per_agent.append(m.reshape(shape))
+    return reduce(np.logical_and, per_agent).reshape(rows, -1)
+
+
+class CentralizedController:
+    """One network over the joint macro-observation chooses the joint macro-action."""
+
+    def __init__(self, net: RecurrentNet, n_actions: Sequence[int], head: PolicyHead) -> None:
+        self.net = net
+        self.n_actions = tuple(n_actions)
+        self.head = head
+
+    def initial_memory(self, slots: int) -> list[np.ndarray]:
+        self.step = self.net.snapshot()
+        return [self.net.initial_memory(slots)]
+
+    def reset(self, memory: list[np.ndarray], slot: int) -> None:
+        memory[0][slot] = 0.0
+
+    def act(self, memory, slots, decisions, mode, epsilon, rng) -> np.ndarray:
+        x = np.stack([np.concatenate(d.obs) for d in decisions]).astype(np.float32)
+        index = np.asarray(slots)
+        scores, memory[0][index] = self.step(x, memory[0][index])
+        ready = np.array([d.ready for d in decisions], dtype=bool)
+        allowed = conditional_mask(ready, _busy_actions(decisions), self.n_actions)
+        joint = _choose(scores, self.head, mode, epsilon, allowed, rng)
+        return np.stack(np.unravel_index(joint, self.n_actions), axis=1).astype(np.int64)

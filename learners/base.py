@@ -1,0 +1,59 @@
+"""What every learner shares: the scenario's shape, and the interface the runner drives."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, ClassVar, Protocol
+
+from learners.actors import Controller
+from learners.buffers import Episode
+
+
+@dataclass(frozen=True)
+class EnvSpec:
+    """The sizes a learner builds its networks from (checked again when a checkpoint is loaded)."""
+
+    agents: tuple[str, ...]
+    obs_sizes: tuple[int, ...]
+    n_actions: tuple[int, ...]
+    state_size: int
+    gamma: float
+
+    @classmethod
+    def of(cls, env) -> "EnvSpec":
+        domain = env.domain
+        return cls(
+            agents=tuple(domain.agents),
+            obs_sizes=tuple(int(s) for s in domain.obs_sizes),
+            n_actions=tuple(len(names) for names in domain.action_names),
+            state_size=int(domain.state_size),
+            gamma=float(env.gamma),
+        )
+
+    @property
+    def n_agents(self) -> int:
+        return len(self.agents)
+
+
+class Learner(Protocol):
+    """A learning algorithm as the runner sees it.
+
+    ``controller`` chooses macro-actions at decision points; ``update`` learns
+    from a batch of finished episodes; ``after_episodes`` runs the schedules
+    counted in episodes (target networks).  ``state_dict`` holds everything
+    needed to continue bit for bit: networks, target networks, optimizers.
+    """
+
+    name: ClassVar[str]
+    Config: ClassVar[type]
+    controller: Controller
+
+    def __init__(self, spec: EnvSpec, config: Any) -> None: ...
+
+    def update(self, episodes: list[Episode], epsilon: float) -> dict[str, float]: ...
+
+    def after_episodes(self, before: int, after: int) -> None: ...
+
+    def state_dict(self) -> dict[str, Any]: ...
+
+    def load_state_dict(self, state: dict[str, Any]) -> None: ...

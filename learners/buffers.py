@@ -1,0 +1,194 @@
+"""Episodes recorded at decision points, and the thesis's trajectory *squeezing*.
+
+An :class:`Episode` keeps what the core reports at each decision point
+``k = 0 … T`` (``T`` = the last, where the episode ended and every agent is
+ready): observations, state, who is ready, the joint macro-action run from
+``k`` to ``k+1``, and the core's reward books.  Nothing here recomputes
+rewards from ticks; the squeezing only *selects* the core's quantities:
+
+* **Mac-CERTs** (per agent ``i``, thesis Fig. "Mac-IAC squeezing"): keep the
+  decision points where agent ``i`` itself chose.  Each transition runs from
+  one of them to the next and carries ``r^c_i`` (discounted within the
+  macro-action) and ``tau_i``, so the bootstrap is discounted by ``gamma**tau_i``.
+* **Mac-JERTs** (joint, Fig. "Mac-CAC squeezing"): keep every decision point —
+  a joint macro-action ends when *any* agent's does — with the joint reward and
+  the joint duration.
+* **Mac-IAICC** (Fig. "Mac-IAICC squeezing"): agent ``i``'s Mac-CERTs, but
+  expressed as indices into the joint sequence, because its centralized critic
+  reads every joint decision point while its TD errors exist only at ``i``'s.
+
+Since transition boundaries are decision-point indices, one representation
+(:class:`Transitions`: ``start``/``end`` indices plus reward and duration)
+serves all three; a learner gathers inputs at those indices.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+import torch
+
+from twin.core import Decision
+
+
+@dataclass
+class Episode:
+    """One episode at its decision points.  Per-point arrays have ``T+1`` rows, per-span ``T``."""
+
+    obs: list[np.ndarray]        # per agent: (T+1, obs_size_i), held macro-observations
+    state: np.ndarray            # (T+1, state_size)
+    ready: np.ndarray            # (T+1, n) bool: agent chose at k (all True at k=0 and k=T)
+    macro: np.ndarray            # (T, n) int: joint macro-action run from k to k+1
+    agent_reward: np.ndarray     # (T+1, n): r^c_i of the macro-action that ended at k (where ready)
+    agent_duration: np.ndarray   # (T+1, n): tau_i of that macro-action
+    joint_reward: np.ndarray     # (T,): Mac-JERTs reward of span k -> k+1, discounted from its first tick
+    joint_duration: np.ndarray   # (T,): its length in ticks
+    reward: np.ndarray           # (T,): undiscounted team reward of span k -> k+1
+    tick: np.ndarray             # (T+1,): tick of decision point k
+    terminated: bool
+    truncated: bool
+    gamma: float
+
+    @property
+    def length(self) -> int:
+        return len(self.macro)
+
+    @property
+    def n_agents(self) -> int:
+        return self.ready.shape[1]
+
+    @property
+    def ret(self) -> float:
+        return float(self.reward.sum())
+
+    @property
+    def discounted_return(self) -> float:
+        """Sum over spans of gamma**(tick the span began) times its joint reward."""
+        return float(np.sum(self.gamma ** self.tick[:-1] * self.joint_reward))
+
+
+class EpisodeRecorder:
+    """Accumulates decision points into an :class:`Episode`."""
+
+    def __init__(self, first: Decision, gamma: float) -> None:
+        self.gamma = gamma
+        self.decisions = [first]
+        self.macros: list[tuple[int, ...]] = []
+
+    def add(self, next_decision: Decision) -> None:
+        """Record the span that led to ``next_decision``; the macro-actions run are in its ``macro``."""
+        self.macros.append(next_decision.macro)
+        self.decisions.append(next_decision)
+
+    def finish(self) -> Episode:
+        d = self.decisions
+        n = len(d[0].obs)
+        last = d[-1]
+        return Episode(
+            obs=[np.stack([x.obs[i] for x in d]).astype(np.float32) for i in range(n)],
+            state=np.stack([x.state for x in d]).astype(np.float32),
+            ready=np.array([x.ready for x in d], dtype=bool),
+            macro=np.array(self.macros, dtype=np.int64).reshape(len(self.macros), n),
+            agent_reward=np.array([x.agent_reward for x in d], dtype=np.float64),
+            agent_duration=np.array([x.agent_duration for x in d], dtype=np.int64),
+            joint_reward=np.array([x.joint_reward for x in d[1:]], dtype=np.float64),
+            joint_duration=np.array([x.joint_duration for x in d[1:]], dtype=np.int64),
+            reward=np.array([x.reward for x in d[1:]], dtype=np.float64),
+            tick=np.array([x.t for x in d], dtype=np.int64),
+            terminated=bool(last.terminated),
+            truncated=bool(last.truncated),
+            gamma=self.gamma,
+        )
+
+
+@dataclass
+class Transitions:
+    """Squeezed macro-level transitions of one episode (one agent's, or the team's).
+
+    Transition ``j`` starts at decision point ``start[j]`` and ends at ``end[j]``;
+    ``reward[j]`` is discounted within it and ``duration[j]`` (ticks) discounts
+    what follows.  ``terminal`` says the last transition ends the task, so it is
+    not bootstrapped; a horizon cut (truncation) is bootstrapped.
+    """
+
+    start: np.ndarray
+    end: np.ndarray
+    action: np.ndarray
+    reward: np.ndarray
+    duration: np.ndarray
+    start_tick: np.ndarray
+    terminal: bool
+
+    def __len__(self) -> int:
+        return len(self.start)
+
+
+def mac_certs(episode: Episode, agent: int) -> Transitions:
+    """Agent ``agent``'s own macro-actions: from each of its decision points to its next one."""
+    points = np.flatnonzero(episode.ready[:, agent])
+    start, end = points[:-1], points[1:]
+    return Transitions(
+        start=start,
+        end=end,
+        action=episode.macro[start, agent],
+        reward=episode.agent_reward[end, agent],
+        duration=episode.agent_duration[end, agent],
+        start_tick=episode.tick[start],
+        terminal=episode.terminated,
+    )
+
+
+def mac_jerts(episode: Episode) -> Transitions:
+    """Joint macro-actions: every span between consecutive decision points (any agent ready)."""
+    T = episode.length
+    start = np.arange(T)
+    return Transitions(
+        start=start,
+        end=start + 1,
+        action=episode.macro,
+        reward=episode.joint_reward,
+        duration=episode.joint_duration,
+        start_tick=episode.tick[:-1],
+        terminal=episode.terminated,
+    )
+
+
+@dataclass
+class IndividualCentralized:
+    """Mac-IAICC's view for one agent: its Mac-CERTs, indexed into the joint sequence.
+
+    ``joint_length`` decision points (``T+1``) feed the centralized critic's
+    recurrent layer; values are read at ``transitions.start`` (the agent's
+    decision points) and bootstrapped at ``transitions.end``.
+    """
+
+    transitions: Transitions
+    joint_length: int
+
+
+def mac_iaicc(episode: Episode, agent: int) -> IndividualCentralized:
+    return IndividualCentralized(mac_certs(episode, agent), episode.length + 1)
+
+
+def joint_observations(episode: Episode) -> np.ndarray:
+    """(T+1, sum of obs sizes): every agent's held macro-observation at each decision point."""
+    return np.concatenate(episode.obs, axis=1)
+
+
+def pad(rows: Sequence[np.ndarray], value: float = 0.0, dtype: torch.dtype = torch.float32) -> torch.Tensor:
+    """Stack variable-length arrays (length, ...) into (batch, max length, ...), padding with ``value``."""
+    longest = max((len(r) for r in rows), default=0)
+    first = next((r for r in rows if len(r)), np.zeros(0))
+    out = np.full((len(rows), longest, *np.shape(first)[1:]), value, dtype=np.asarray(first).dtype)
+    for b, r in enumerate(rows):
+        out[b, : len(r)] = r
+    return torch.as_tensor(out, dtype=dtype)
+
+
+def lengths_mask(lengths: Sequence[int], longest: int | None = None) -> torch.Tensor:
+    """(batch, longest) bool: True on the real (unpadded) entries."""
+    lengths_t = torch.as_tensor(np.asarray(lengths, dtype=np.int64))
+    longest = int(lengths_t.max()) if longest is None else longest
+    return torch.arange(longest)[None, :] < lengths_t[:, None]

@@ -1,0 +1,131 @@
+"""``twin train`` and ``twin eval``, registered through the ``twin.commands`` entry points."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from learners.presets import PresetError, build_configs, matching_preset, parse_assignment, preset
+from learners.registry import learner_class, learner_names
+from learners.runner import TrainSetup, evaluate, episode_seed, load_policy, train
+from twin import registry
+
+CLI_EVAL_STREAM = 2
+
+
+def _assignment(text: str) -> tuple[str, Any]:
+    try:
+        return parse_assignment(text)
+    except PresetError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from exc
+
+
+def _fail(exc: Exception) -> int:
+    print(f"twin: error: {exc}", file=sys.stderr)
+    return 2
+
+
+def register_train(sub) -> None:
+    p = sub.add_parser("train", help="train a learner on a scenario (progress bar, CSV log, checkpoints)",
+                       description="Train a learner.  Settings come from the learner's defaults, then the preset "
+                                   "(by default the one written for this scenario, if any), then --set, "
+                                   "then --episodes/--envs.")
+    p.add_argument("scenario")
+    p.add_argument("--learner", required=True, help=f"one of {', '.join(learner_names())}")
+    p.add_argument("--preset", help="preset name, e.g. warehouse-a or mac_iaicc/warehouse-a")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--episodes", type=int, help="training episodes (overrides the preset)")
+    p.add_argument("--envs", type=int, help="environments collecting in parallel (overrides the preset)")
+    p.add_argument("--out", type=Path, help="run directory (default runs/SCENARIO/LEARNER/seedS)")
+    p.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
+    p.add_argument("--set", dest="settings", type=_assignment, action="append", default=[], metavar="KEY=VALUE",
+                   help="override a setting, e.g. --set actor_lr=0.0003")
+    p.add_argument("--option", "-o", type=_assignment, action="append", default=[], metavar="NAME=VALUE",
+                   help="scenario option, e.g. -o grid=10")
+    p.add_argument("--fidelity", default="abstract", choices=list(registry.FIDELITIES))
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_train)
+
+
+def setup_from_args(args: argparse.Namespace) -> TrainSetup:
+    learner_class(args.learner)
+    options = dict(args.option)
+    chosen = preset(args.learner, args.preset) if args.preset else matching_preset(args.learner, args.scenario,
+                                                                                   options)
+    settings: dict[str, Any] = {}
+    scenario_options = options
+    if chosen is not None:
+        settings.update(chosen.hyperparameters)
+        if chosen.scenario == args.scenario:
+            scenario_options = {**chosen.scenario_options, **options}
+    overrides = dict(args.settings)
+    if args.episodes is not None:
+        overrides["episodes"] = args.episodes
+    if args.envs is not None:
+        overrides["envs"] = args.envs
+    settings.update(overrides)
+    run, learner_config = build_configs(args.learner, settings)
+    return TrainSetup(args.scenario, scenario_options, args.learner, run, learner_config, args.seed,
+                      chosen.full_name if chosen else None, overrides, args.fidelity)
+
+
+def cmd_train(args: argparse.Namespace) -> int:
+    try:
+        setup = setup_from_args(args)
+    except (PresetError, ValueError, registry.UnknownScenarioError) as exc:
+        return _fail(exc)
+    out = args.out or Path("runs") / args.scenario / args.learner / f"seed{args.seed}"
+    if not args.resume and (out / "checkpoint.pt").exists():
+        return _fail(ValueError(f"{out} already holds a run; pass --resume to continue it or choose another --out"))
+    print(f"training {setup.learner} on {setup.scenario} {setup.scenario_options or ''} "
+          f"(preset {setup.preset or 'none: defaults'}), seed {setup.seed}, {setup.run.episodes} episodes -> {out}")
+    result = train(setup, out, resume=args.resume, progress=not args.no_progress)
+    if result.evaluations:
+        episode, discounted, undiscounted = result.evaluations[-1]
+        print(f"final evaluation after {episode} episodes: mean discounted return {discounted:.2f}, "
+              f"mean return {undiscounted:.2f} ({setup.run.eval_episodes} {setup.run.eval_mode} episodes); "
+              f"wall time {result.wall_time:.1f} s")
+    print(f"log {out / 'log.csv'}, checkpoint {out / 'checkpoint.pt'}")
+    return 0
+
+
+def register_eval(sub) -> None:
+    p = sub.add_parser("eval", help="evaluate a checkpoint's policy, greedy and sampled")
+    p.add_argument("checkpoint", type=Path)
+    p.add_argument("--episodes", type=int, default=100)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--envs", type=int, default=8, help="environments run in parallel")
+    p.add_argument("--scenario", help="evaluate on another scenario (default: the one it was trained on)")
+    p.add_argument("--option", "-o", type=_assignment, action="append", default=None, metavar="NAME=VALUE",
+                   help="scenario options (default: the training run's)")
+    p.add_argument("--fidelity", choices=list(registry.FIDELITIES), help="default: the training run's")
+    p.add_argument("--force", action="store_true",
+                   help="evaluate even if the scenario id, version or options differ from training")
+    p.set_defaults(func=cmd_eval)
+
+
+def cmd_eval(args: argparse.Namespace) -> int:
+    if args.episodes < 1:
+        return _fail(ValueError(f"--episodes must be at least 1, got {args.episodes}"))
+    try:
+        policy = load_policy(args.checkpoint, args.scenario, dict(args.option) if args.option is not None else None,
+                             args.fidelity, args.force)
+    except (ValueError, registry.UnknownScenarioError) as exc:
+        return _fail(exc)
+    envs = [policy.make_env() for _ in range(max(1, min(args.envs, args.episodes)))]
+    env = envs[0]
+    seeds = [episode_seed(args.seed, CLI_EVAL_STREAM, j) for j in range(args.episodes)]
+    trained = policy.trained_on
+    print(f"{args.checkpoint}: {policy.learner} after {policy.episodes} training episodes on "
+          f"{trained['id']} {trained['options'] or ''} (version {trained['version']})")
+    print(f"evaluating on {env.scenario_id} {dict(env.options)} (version {env.version}), "
+          f"{args.episodes} episodes, gamma {env.gamma}")
+    print(f"{'policy':<8} {'mean return':>12} {'mean discounted return':>24}")
+    for mode, label in (("greedy", "greedy"), ("sample", "sampled")):
+        result = evaluate(envs, policy.controller, seeds, mode, np.random.default_rng(args.seed))
+        print(f"{label:<8} {result.ret:>12.2f} {result.discounted_return:>24.2f}")
+    return 0

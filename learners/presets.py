@@ -1,0 +1,141 @@
+"""Presets: the thesis's / reference's hyper-parameters per (learner, scenario), as TOML data.
+
+``learners/presets/<learner>/<name>.toml`` holds::
+
+    learner = "mac_iaicc"
+    scenario = "warehouse-a"
+    source = "…where the numbers come from…"
+    [scenario_options]        # e.g. grid = 10, primitive = true, horizon = 200
+    [hyperparameters]         # runner and learner settings, flat
+
+A preset is selected by name (``warehouse-a`` or ``mac_iaicc/warehouse-a``);
+without one, the preset whose scenario and options match the run is used if
+there is one, else the defaults.  ``--set key=value`` overrides any setting.
+"""
+
+from __future__ import annotations
+
+import ast
+import dataclasses
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from learners.registry import learner_class
+from learners.runner import RunConfig
+from twin import registry
+
+PRESET_DIR = Path(__file__).parent / "presets"
+
+
+class PresetError(ValueError):
+    pass
+
+
+@dataclass(frozen=True)
+class Preset:
+    name: str
+    learner: str
+    scenario: str
+    scenario_options: dict[str, Any]
+    hyperparameters: dict[str, Any]
+    source: str
+    path: Path
+
+    @property
+    def full_name(self) -> str:
+        return f"{self.learner}/{self.name}"
+
+
+def _load(path: Path) -> Preset:
+    try:
+        data = tomllib.loads(path.read_text())
+    except (OSError, tomllib.TOMLDecodeError) as exc:
+        raise PresetError(f"cannot read preset {path}: {exc}") from exc
+    unknown = set(data) - {"learner", "scenario", "source", "scenario_options", "hyperparameters"}
+    if unknown or "learner" not in data or "scenario" not in data:
+        raise PresetError(f"preset {path} needs 'learner' and 'scenario' and only the known tables; "
+                          f"unexpected {sorted(unknown)}")
+    return Preset(path.stem, data["learner"], data["scenario"], dict(data.get("scenario_options", {})),
+                  dict(data.get("hyperparameters", {})), data.get("source", ""), path)
+
+
+def presets(learner: str) -> list[Preset]:
+    return [_load(p) for p in sorted((PRESET_DIR / learner).glob("*.toml"))]
+
+
+def preset(learner: str, name: str) -> Preset:
+    """Preset ``name`` (or ``learner/name``) of ``learner``; a clear error lists what exists."""
+    if "/" in name:
+        owner, name = name.split("/", 1)
+        if owner != learner:
+            raise PresetError(f"preset {owner}/{name} belongs to learner {owner!r}, not {learner!r}")
+    learner_class(learner)
+    path = PRESET_DIR / learner / f"{name}.toml"
+    if not path.is_file():
+        known = [p.name for p in presets(learner)]
+        raise PresetError(f"learner {learner!r} has no preset {name!r} (presets: {', '.join(known) or 'none'})")
+    return _load(path)
+
+
+def matching_preset(learner: str, scenario: str, options: dict[str, Any]) -> Preset | None:
+    """The preset written for this scenario with these options (``horizon`` aside), if any."""
+    item = registry.entry(scenario)
+    wanted = registry.resolve_options(item, {k: v for k, v in options.items() if k != "horizon"})
+    for p in presets(learner):
+        if p.scenario != scenario:
+            continue
+        own = registry.resolve_options(item, {k: v for k, v in p.scenario_options.items() if k != "horizon"})
+        if own == wanted:
+            return p
+    return None
+
+
+def parse_assignment(text: str) -> tuple[str, Any]:
+    """``key=value`` with a Python literal value (strings may be bare)."""
+    if "=" not in text:
+        raise PresetError(f"settings are KEY=VALUE, got {text!r}")
+    key, raw = text.split("=", 1)
+    try:
+        value = ast.literal_eval(raw)
+    except (ValueError, SyntaxError):
+        value = raw
+    return key.strip(), value
+
+
+def _coerce(key: str, value: Any, default: Any) -> Any:
+    if isinstance(default, bool) or default is None:
+        ok = isinstance(value, bool) or default is None
+    elif isinstance(default, float):
+        ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+        value = float(value) if ok else value
+    elif isinstance(default, int):
+        ok = isinstance(value, int) and not isinstance(value, bool)
+    elif isinstance(default, list):
+        value = list(value) if isinstance(value, (list, tuple)) else value
+        ok = isinstance(value, list) and all(isinstance(v, type(default[0])) for v in value) if default else True
+    else:
+        ok = isinstance(value, type(default))
+    if not ok:
+        raise PresetError(f"setting {key!r} must be like {default!r} ({type(default).__name__}), got {value!r}")
+    return value
+
+
+def build_configs(learner: str, settings: dict[str, Any]) -> tuple[RunConfig, Any]:
+    """Split flat settings into the runner's and the learner's config, checking names and types."""
+    config_cls = learner_class(learner).Config
+    run_fields = {f.name: f for f in dataclasses.fields(RunConfig)}
+    learner_fields = {f.name: f for f in dataclasses.fields(config_cls)}
+    unknown = sorted(set(settings) - set(run_fields) - set(learner_fields))
+    if unknown:
+        raise PresetError(
+            f"unknown setting(s) {unknown} for learner {learner!r}; runner settings: {sorted(run_fields)}; "
+            f"learner settings: {sorted(learner_fields)}")
+    run_defaults, learner_defaults = RunConfig(), config_cls()
+    run_kw = {k: _coerce(k, v, getattr(run_defaults, k)) for k, v in settings.items() if k in run_fields}
+    learner_kw = {k: _coerce(k, v, getattr(learner_defaults, k)) for k, v in settings.items() if k in learner_fields}
+    try:
+        return RunConfig(**run_kw), config_cls(**learner_kw)
+    except ValueError as exc:
+        raise PresetError(str(exc)) from exc

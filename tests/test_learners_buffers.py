@@ -1,0 +1,195 @@
+"""Squeezing, TD targets and acting, on hand-worked examples (thesis Ch. 5 squeezing figures)."""
+
+import numpy as np
+import pytest
+import torch
+
+import twin
+from learners.actors import CentralizedController, DecentralizedController, conditional_mask, softmax_head
+from learners.buffers import EpisodeRecorder, joint_observations, mac_certs, mac_iaicc, mac_jerts
+from learners.exploration import LinearSchedule, epsilon_soft_log_probs, epsilon_soft_probs, sample
+from learners.networks import RecurrentNet
+from learners.runner import run_episodes
+from learners.targets import lambda_returns, n_step_returns
+from twin.core import RUNNING, SUCCEEDED, Domain
+from twin.env import MacroParallelEnv
+
+
+class Timed(Domain):
+    """Two agents; macro-action ``a`` lasts ``a + 1`` ticks; tick ``t`` pays ``2**(t-1)``; ends at tick 4."""
+
+    agents = ("a", "b")
+    action_names = (("one", "two", "three"), ("one", "two", "three"))
+    obs_sizes = (2, 2)
+    state_size = 1
+    horizon = 10
+    gamma = 0.5
+
+    def reset(self):
+        self.t = 0
+        self.left = [0, 0]
+
+    def start(self, agent, action):
+        self.left[agent] = action + 1
+
+    def tick(self):
+        self.t += 1
+        for i in range(2):
+            self.left[i] -= 1
+            if self.left[i] == 0:
+                self.status[i] = SUCCEEDED
+        return float(2 ** (self.t - 1)), self.t == 4
+
+    def observe(self, agent):
+        return np.array([agent, self.t], np.float32)
+
+    def state(self):
+        return np.array([self.t], np.float32)
+
+
+def hand_worked_episode():
+    """Agent a runs 2 + 2 ticks, agent b 1 + 3 ticks (the thesis's Mac-CAC figure, with rewards 1, 2, 4, 8)."""
+    env = MacroParallelEnv(Timed(), "timed", "0", {"horizon": 10})
+    decision = env.reset_decision(0)
+    recorder = EpisodeRecorder(decision, env.gamma)
+    for actions in ([1, 0], [1, 2], [1, 2]):   # busy agents' entries are ignored
+        decision = env.step_decision(actions)
+        recorder.add(decision)
+    assert decision.terminated
+    return recorder.finish(), env
+
+
+def test_the_recorded_decision_points():
+    ep, env = hand_worked_episode()
+    assert ep.tick.tolist() == [0, 1, 2, 4]
+    assert ep.ready.tolist() == [[True, True], [False, True], [True, False], [True, True]]
+    assert ep.macro.tolist() == [[1, 0], [1, 2], [1, 2]]
+    assert ep.ret == 15.0
+    # 1 + .5*2 + .25*4 + .125*8, and the core's own book agrees
+    assert ep.discounted_return == pytest.approx(4.0)
+    assert ep.discounted_return == pytest.approx(env.engine.episode_discounted_return)
+
+
+def test_mac_certs_keep_each_agents_own_decision_points():
+    ep, _ = hand_worked_episode()
+    a = mac_certs(ep, 0)
+    assert a.start.tolist() == [0, 2] and a.end.tolist() == [2, 3]          # joint point 1 is squeezed out
+    assert a.action.tolist() == [1, 1]
+    assert a.reward.tolist() == pytest.approx([1 + 0.5 * 2, 4 + 0.5 * 8])   # r^c discounted within the macro
+    assert a.duration.tolist() == [2, 2]
+    b = mac_certs(ep, 1)
+    assert b.start.tolist() == [0, 1] and b.end.tolist() == [1, 3]          # joint point 2 is squeezed out
+    assert b.action.tolist() == [0, 2]
+    assert b.reward.tolist() == pytest.approx([1, 2 + 0.5 * 4 + 0.25 * 8])
+    assert b.duration.tolist() == [1, 3]
+    assert b.start_tick.tolist() == [0, 1]
+    assert a.terminal and b.terminal
+
+
+def test_mac_jerts_keep_every_joint_termination():
+    ep, _ = hand_worked_episode()
+    j = mac_jerts(ep)
+    assert j.start.tolist() == [0, 1, 2] and j.end.tolist() == [1, 2, 3]
+    assert j.action.tolist() == [[1, 0], [1, 2], [1, 2]]
+    assert j.reward.tolist() == pytest.approx([1, 2, 4 + 0.5 * 8])
+    assert j.duration.tolist() == [1, 1, 2]
+
+
+def test_mac_iaicc_reads_the_joint_sequence_but_learns_at_the_agents_terminations():
+    ep, _ = hand_worked_episode()
+    view = mac_iaicc(ep, 1)
+    assert view.joint_length == 4                                            # the critic's GRU sees k = 0..3
+    assert view.transitions.start.tolist() == [0, 1] and view.transitions.end.tolist() == [1, 3]
+    assert view.transitions.reward.tolist() == pytest.approx([1, 6])
+    x = joint_observations(ep)
+    assert x.shape == (4, 4)
+    assert x[2].tolist() == [0, 2, 1, 1]    # agent b is busy at k=2: it holds its macro-observation from k=1
+
+
+def test_a_truncated_episode_is_bootstrapped_and_a_busy_agents_last_macro_is_cut():
+    env = MacroParallelEnv(Timed(), "timed", "0", {"horizon": 3})
+    decision = env.reset_decision(0)
+    recorder = EpisodeRecorder(decision, env.gamma)
+    while not decision.done:
+        decision = env.step_decision([2, 2])
+        recorder.add(decision)
+    ep = recorder.finish()
+    assert ep.truncated and not ep.terminated
+    a = mac_certs(ep, 0)
+    assert a.terminal is False and a.duration.tolist() == [3]
+    assert a.reward.tolist() == pytest.approx([1 + 0.5 * 2 + 0.25 * 4])
+
+
+def test_n_step_and_lambda_returns_by_hand():
+    r = torch.tensor([[1.0, 2.0, 4.0, 0.0]])
+    d = torch.tensor([[0.5, 0.25, 0.5, 1.0]])        # gamma ** tau per transition
+    v = torch.tensor([[10.0, 20.0, 40.0, 0.0]])      # V^-(h') per transition, terminal already zeroed
+    mask = torch.tensor([[1.0, 1.0, 1.0, 0.0]])
+    one = n_step_returns(r, d, v, mask, 1)
+    assert one[0, :3].tolist() == pytest.approx([1 + 0.5 * 10, 2 + 0.25 * 20, 4 + 0.5 * 40])
+    two = n_step_returns(r, d, v, mask, 2)
+    assert two[0, :3].tolist() == pytest.approx([1 + 0.5 * (2 + 0.25 * 20), 2 + 0.25 * (4 + 0.5 * 40), 24])
+    mc = 1 + 0.5 * (2 + 0.25 * (4 + 0.5 * 40))
+    assert n_step_returns(r, d, v, mask, 5)[0, 0].item() == pytest.approx(mc)
+    assert lambda_returns(r, d, v, mask, 1.0)[0, 0].item() == pytest.approx(mc)
+    assert lambda_returns(r, d, v, mask, 1e-9)[0].tolist() == pytest.approx(one[0].tolist())
+    assert one[0, 3].item() == 0.0
+
+
+def test_the_conditional_argmax_keeps_running_macro_actions_fixed():
+    ready = np.array([[True, False], [False, False], [True, True]])
+    macro = np.array([[0, 2], [1, 3], [0, 0]])
+    mask = conditional_mask(ready, macro, (3, 4))
+    assert np.flatnonzero(mask[0]).tolist() == [2, 6, 10]          # (any, 2)
+    assert np.flatnonzero(mask[1]).tolist() == [1 * 4 + 3]          # (1, 3)
+    assert mask[2].all()
+
+
+def test_epsilon_soft_policy_and_schedule():
+    logits = torch.tensor([[2.0, 0.0, -1.0]])
+    allowed = torch.tensor([[True, False, True]])
+    p = epsilon_soft_log_probs(logits, 0.3, allowed).exp()[0]
+    pi = torch.softmax(torch.tensor([2.0, -1.0]), 0).tolist()
+    assert p.tolist() == pytest.approx([0.7 * pi[0] + 0.15, 0.0, 0.7 * pi[1] + 0.15])
+    assert epsilon_soft_probs(logits.numpy(), 0.3, allowed.numpy())[0] == pytest.approx(p.numpy())
+    schedule = LinearSchedule(1.0, 0.1, 100)
+    assert [schedule(0), schedule(50), schedule(100), schedule(1000)] == pytest.approx([1.0, 0.55, 0.1, 0.1])
+    draws = sample(np.tile([[0.2, 0.0, 0.8]], (20000, 1)), np.random.default_rng(0))
+    assert 1 not in draws and abs((draws == 2).mean() - 0.8) < 0.02
+
+
+def test_numpy_acting_step_matches_the_training_forward():
+    torch.manual_seed(0)
+    net = RecurrentNet(5, 3, (16, 8), 12)
+    x = torch.randn(4, 7, 5)
+    expected = net(x).detach().numpy()
+    step, memory = net.snapshot(), net.initial_memory(4)
+    for t in range(7):
+        out, memory = step(x[:, t].numpy(), memory)
+        assert out == pytest.approx(expected[:, t], abs=1e-5)
+
+
+@pytest.mark.parametrize("centralized", [False, True])
+def test_acting_memory_follows_the_histories_the_learner_trains_on(centralized):
+    """Greedy actions taken while acting are the argmax of a training-time forward over the squeezed history."""
+    torch.manual_seed(1)
+    env = twin.make("box-pushing", grid=6)
+    if centralized:
+        net = RecurrentNet(10, 64)
+        controller = CentralizedController(net, (8, 8), softmax_head)
+    else:
+        nets = [RecurrentNet(5, 8), RecurrentNet(5, 8)]
+        controller = DecentralizedController(nets, softmax_head)
+    envs = [env, twin.make("box-pushing", grid=6)]
+    for ep in run_episodes(envs, controller, [3, 4], "greedy", 0.0, np.random.default_rng(0)):
+        assert ep.length > 2
+        if centralized:
+            logits = net(torch.from_numpy(joint_observations(ep)[:-1])[None])[0].detach()
+            allowed = torch.from_numpy(conditional_mask(ep.ready[:-1], ep.macro, (8, 8)))
+            chosen = logits.masked_fill(~allowed, -torch.inf).argmax(-1).numpy()
+            assert chosen.tolist() == np.ravel_multi_index(ep.macro.T, (8, 8)).tolist()
+        else:
+            for i, net in enumerate(nets):
+                t = mac_certs(ep, i)
+                logits = net(torch.from_numpy(ep.obs[i][t.start])[None])[0]
+                assert logits.argmax(-1).tolist() == t.action.tolist()
