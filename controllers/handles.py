@@ -147,6 +147,7 @@ class ArmParams:
     max_velocity: tuple[float, ...]
     gripper_open: float
     gripper_closed: float
+    posture_cost: tuple[float, ...] = ()  # IK posture-task cost per arm joint (empty: 1e-2 each)
 
 
 class Arm:

@@ -156,7 +156,7 @@ class ArmIK:
         arm: Arm,
         mjcf_path,
         obstacles: list[tuple[np.ndarray, np.ndarray]] = (),
-        posture_cost: float = 1e-2,
+        posture_cost: float | np.ndarray | None = None,
         collision_distance: float = 0.02,
     ) -> None:
         import mink
@@ -164,6 +164,8 @@ class ArmIK:
 
         self.mink = mink
         self.arm = arm
+        if posture_cost is None:
+            posture_cost = np.array(arm.params.posture_cost) if arm.params.posture_cost else 1e-2
         root = mjcf.RootElement(model="ik")
         robot = mjcf.from_path(str(mjcf_path))
         prefix = arm.prefix.rstrip("/")
@@ -186,7 +188,8 @@ class ArmIK:
         gq = [m.joint(self.prefix + j).qposadr[0] for j in arm.gripper_joint_names]
         self.site = self.prefix + arm.model.site(arm.ee).name[len(arm.prefix):]
         self.frame_task = mink.FrameTask(self.site, "site", position_cost=1.0, orientation_cost=0.5, lm_damping=1e-3)
-        cost = np.full(m.nv, posture_cost)
+        cost = np.full(m.nv, 1e-2)
+        cost[self.dadr] = posture_cost
         cost[[m.joint(self.prefix + j).dofadr[0] for j in arm.gripper_joint_names]] = 1.0
         self.posture = mink.PostureTask(m, cost=cost)
         q0 = self.model.qpos0.copy()
@@ -273,7 +276,9 @@ class PickPlace:
     place: Place | Callable[[], Place]
     release_ok: Callable[[], bool] | None = None
     fallback: Place | None = None  # where to put the tool back when the guard says no
+    approach_ok: Callable[[], bool] | None = None  # checked before carrying: is there anything to place into?
     carry_height: float = 1.1
+    home_after: bool = False  # return to the home posture at the end (else stay above the place)
 
 
 # -- the controller -------------------------------------------------------------------------------
@@ -282,12 +287,13 @@ class PickPlace:
 class Manipulator(Controller):
     """mink IK + servo + gravity feed-forward + gripper, through waypoints."""
 
-    linear_speed = 0.35  # m/s along a Cartesian segment
-    angular_speed = 1.2  # rad/s
-    min_segment = 0.4  # s
+    linear_speed = 0.5  # m/s along a Cartesian segment
+    angular_speed = 1.5  # rad/s
+    min_segment = 0.3  # s
     settle = 1.0  # s allowed after a segment's nominal end
     tolerance = 0.006  # m, end-effector position at a waypoint
-    approach = 0.10  # m above grasp and place poses
+    approach = 0.08  # m above grasp and place poses
+    retract = 0.15  # m up after a release
     ik_every = 2  # control ticks per IK step
 
     def __init__(
@@ -358,6 +364,16 @@ class Manipulator(Controller):
     def _hold(self) -> None:
         self._servo(hold=True)
 
+    def hold(self) -> None:
+        """Keep the arm where it is (set point and gripper), with gravity feed-forward."""
+        self._servo(hold=True)
+
+    def sync(self) -> None:
+        """Take the arm's measured posture as the set point (e.g. after a reset)."""
+        self.q_des = self.arm.q()
+        self.q_next = self.q_des.copy()
+        self.grip_cmd = float(self.arm.data.ctrl[self.arm.gripper_actuators[0]])
+
     # -- servo -------------------------------------------------------------------------------
 
     def _servo(self, hold: bool = False) -> None:
@@ -376,10 +392,32 @@ class Manipulator(Controller):
     def _begin_segment(self, pos: np.ndarray, rot: np.ndarray, speed_scale: float = 1.0) -> None:
         p0, q0 = self.ref
         q1 = _quat(rot)
-        dist = float(np.linalg.norm(pos - p0))
+        pos = np.asarray(pos, float)
+        base, _ = self.arm.base_pose()
+        c0, c1 = self._cyl(p0, base), self._cyl(pos, base)
+        arc = abs(wrap(c1[1] - c0[1])) * max(c0[0], c1[0])
+        dist = max(float(np.linalg.norm(pos - p0)), math.hypot(arc, c1[0] - c0[0], c1[2] - c0[2]))
         ang = _rot_error(_mat(q0), rot)
         duration = max(self.min_segment, dist / (self.linear_speed * speed_scale), ang / self.angular_speed)
-        self.segment = {"p0": p0, "q0": q0, "p1": np.asarray(pos, float), "q1": q1, "T": duration, "t": 0.0}
+        self.segment = {"p0": p0, "q0": q0, "p1": pos, "q1": q1, "T": duration, "t": 0.0, "c0": c0, "c1": c1,
+                        "base": base, "polar": arc > 0.05}
+
+    @staticmethod
+    def _cyl(p: np.ndarray, base: np.ndarray) -> np.ndarray:
+        """(radius, azimuth, height) of a point about the arm's vertical base axis."""
+        d = p - base
+        return np.array([math.hypot(d[0], d[1]), math.atan2(d[1], d[0]), p[2]])
+
+    def _reference(self, seg: dict, s: float) -> np.ndarray:
+        """The end-effector reference at progress s: around the base (polar) for sweeps, else straight."""
+        if not seg["polar"]:
+            return seg["p0"] + s * (seg["p1"] - seg["p0"])
+        c0, c1 = seg["c0"], seg["c1"]
+        r = c0[0] + s * (c1[0] - c0[0])
+        phi = c0[1] + s * wrap(c1[1] - c0[1])
+        z = c0[2] + s * (c1[2] - c0[2])
+        b = seg["base"]
+        return np.array([b[0] + r * math.cos(phi), b[1] + r * math.sin(phi), z])
 
     def _phase_move(self, pos, rot, tol, what, speed_scale: float = 1.0):
         if self.segment is None:
@@ -392,7 +430,7 @@ class Manipulator(Controller):
         if self._ik_tick():
             t = min(1.0, (seg["t"] + dt * self.ik_every) / seg["T"])
             s = 10 * t**3 - 15 * t**4 + 6 * t**5
-            p = seg["p0"] + s * (seg["p1"] - seg["p0"])
+            p = self._reference(seg, s)
             q = _slerp(seg["q0"], seg["q1"], s)
             self.ik.set_target(p, _mat(q))
             self.q_next = self.ik.step(dt * self.ik_every)
@@ -401,7 +439,10 @@ class Manipulator(Controller):
             return None
         p_ee, r_ee = self.arm.ee_pose()
         err = float(np.linalg.norm(p_ee - seg["p1"]))
-        if err < tol and _rot_error(r_ee, _mat(seg["q1"])) < 0.05:
+        prev = seg.get("prev_ee", p_ee)
+        seg["prev_ee"] = p_ee
+        still = float(np.linalg.norm(p_ee - prev)) / self.sim.control_dt < 0.03 or tol >= 0.02
+        if err < tol and _rot_error(r_ee, _mat(seg["q1"])) < 0.05 and still:
             self.ref = (seg["p1"], seg["q1"])
             self.segment = None
             return True
@@ -496,12 +537,10 @@ class Manipulator(Controller):
         carry = np.array([gpos[0], gpos[1], max(goal.carry_height, gpos[2] + self.approach)])
         self.phases[1:1] = [
             ("grip", self.arm.params.gripper_open, 0.0),
-            ("move", carry if carry[2] > above[2] + 0.02 else above, rot, 0.02, "pre-grasp"),
-            ("move", above, rot, 0.01, "pre-grasp"),
-            ("move", gpos, rot, self.tolerance, "grasp", 0.5),
+            *self._transit(above, rot, goal.carry_height, "pre-grasp"),
+            ("move", gpos, rot, self.tolerance, "grasp", 0.4),
             ("close", tool),
-            ("move", gpos + np.array([0.0, 0.0, 0.04]), rot, 0.01, "lift", 0.5),
-            ("move", carry, rot, 0.02, "lift"),
+            ("move", carry, rot, 0.02, "lift", 0.8),
             ("place",),
         ]
         return True
@@ -513,6 +552,12 @@ class Manipulator(Controller):
         if tool is None:
             return self._abort("place: no tool in the gripper")
         if place is None:
+            if goal.approach_ok is not None and goal.fallback is not None and not goal.approach_ok():
+                self.log.append("nothing to place into: putting the tool back")
+                self.outcome = Status.FAILED
+                self.reason = "nothing to release into at the place: the tool was put back"
+                self.phases[1:1] = [("place", goal.fallback, True)]
+                return True
             place = goal.place() if callable(goal.place) else goal.place
         d = self.arm.data
         p_ee, r_ee = self.arm.ee_pose()
@@ -533,9 +578,8 @@ class Manipulator(Controller):
         above = ee_target + np.array([0.0, 0.0, self.approach])
         carry = np.array([ee_target[0], ee_target[1], max(goal.carry_height, above[2])])
         self.phases[1:1] = [
-            ("move", carry, rot, 0.02, "carry"),
-            ("move", above, rot, 0.01, "over the place"),
-            ("move", ee_target, rot, self.tolerance, "lower", 0.5),
+            *self._transit(above, rot, goal.carry_height, "over the place"),
+            ("move", ee_target, rot, self.tolerance, "lower", 0.4),
             ("guard", failing),
         ]
         return True
@@ -557,13 +601,30 @@ class Manipulator(Controller):
         p_ee, r_ee = self.arm.ee_pose()
         self.phases[1:1] = [
             ("release",),
-            ("grip", self.arm.params.gripper_open, 0.4),
-            ("move", p_ee + np.array([0.0, 0.0, self.approach]), r_ee, 0.02, "retract"),
-            ("home",),
+            ("grip", self.arm.params.gripper_open, 0.25),
+            ("move", np.array([p_ee[0], p_ee[1], max(p_ee[2] + self.retract, min(goal.carry_height, p_ee[2] + 0.5))]),
+             r_ee, 0.03, "retract", 1.5),
+            *([("home",)] if self.goal.home_after else []),
         ]
         return True
 
     # -- helpers ----------------------------------------------------------------------------------
+
+    def _transit(self, target: np.ndarray, rot: np.ndarray, carry_height: float, what: str) -> list[tuple]:
+        """Waypoints to ``target``: up to the carry height, across (around the base), down."""
+        p_now, _ = self.arm.ee_pose()
+        if self.segment is None and self.phases and self.phases[0][0] == "move":
+            p_now = self.phases[0][1]
+        out = []
+        far = math.dist(p_now[:2], target[:2]) > 0.03
+        if far and p_now[2] < carry_height - 0.03:
+            out.append(("move", np.array([p_now[0], p_now[1], carry_height]), rot, 0.03, what + " (up)", 1.5))
+        if far:
+            out.append(("move", np.array([target[0], target[1], max(carry_height, target[2])]), rot, 0.02, what + " (across)"))
+        if target[2] < carry_height - 0.25:
+            out.append(("move", target + np.array([0.0, 0.0, 0.1]), rot, 0.02, what + " (down)", 1.5))
+        out.append(("move", target, rot, 0.01, what))
+        return out
 
     def _reachable(self, pos: np.ndarray) -> bool:
         if self.reach is None:
@@ -574,6 +635,9 @@ class Manipulator(Controller):
     def _abort(self, reason: str, keep_tool: bool = False) -> Status | bool:
         """Fail: open (unless holding over nothing), retract up and home, then end ``failed``."""
         self.log.append(reason)
+        if self.outcome is Status.FAILED and self.reason.startswith("recovering"):
+            self.segment = None
+            return Status.FAILED  # the recovery failed too: stop where we are
         self.reason = reason
         self.outcome = Status.FAILED
         if self.held is not None and keep_tool:
@@ -584,10 +648,20 @@ class Manipulator(Controller):
         p_ee, r_ee = self.arm.ee_pose()
         self.phases[1:] = [
             ("grip", self.arm.params.gripper_open, 0.2),
+            ("recover", reason),
             ("move", p_ee + np.array([0.0, 0.0, 0.06]), r_ee, 0.03, "retreat"),
             ("home",),
+            ("finish", reason),
         ]
         self.segment = None
+        return True
+
+    def _phase_recover(self, reason: str):
+        self.reason = "recovering after: " + reason
+        return True
+
+    def _phase_finish(self, reason: str):
+        self.reason = reason
         return True
 
     def _attach(self, tool) -> None:

@@ -57,10 +57,11 @@ class Sim:
         self.control_dt = self.substeps * model.opt.timestep
         self.ticks = 0
         self.fault: str | None = None
+        self._warning_index = np.array([int(w) for w in self._WARNINGS])
         self._warned = self._warning_count()
 
     def _warning_count(self) -> int:
-        return int(sum(self.data.warning[int(w)].number for w in self._WARNINGS))
+        return int(self.data.warning.number[self._warning_index].sum())
 
     @property
     def time(self) -> float:
@@ -72,10 +73,10 @@ class Sim:
             mujoco.mj_step(self.model, self.data, self.substeps)
             self.ticks += 1
         count = self._warning_count()
-        if count != self._warned or not np.isfinite(self.data.qacc).all():
+        if count != self._warned:
             self._warned = count
             names = [w.name for w in self._WARNINGS if self.data.warning[int(w)].number]
-            self.fault = f"physics fault at t={self.data.time:.3f}s: {', '.join(names) or 'non-finite accelerations'}"
+            self.fault = f"physics fault at t={self.data.time:.3f}s: {', '.join(names)}"
             raise PhysicsFault(self.fault)
 
     def forward(self) -> None:

@@ -49,3 +49,424 @@ class WarehouseLayout:
     tick_seconds: float
     humans: list[tuple[float, float]]
     table_geom: int = -1
+
+
+# -- macro-action controllers -------------------------------------------------------------------
+
+import math  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from controllers.handles import Arm, MobileBase  # noqa: E402
+from controllers.manipulation import Manipulator, PickPlace, Place, closest_yaw, ee_yaw  # noqa: E402
+from controllers.navigation import Navigator  # noqa: E402
+from controllers.protocol import Controller, Sim, Status  # noqa: E402
+
+
+class Hold(Controller):
+    """Keep still for the whole budget, then succeed (Wait-M; an idle Search-Tool ends ``failed``)."""
+
+    def __init__(self, sim: Sim, hold, result: Status = Status.SUCCEEDED) -> None:
+        super().__init__(sim)
+        self.hold = hold
+        self.result = result
+
+    def _start(self, goal) -> Status | None:
+        self.reason = goal if isinstance(goal, str) else ""
+        return None
+
+    def _step(self) -> Status:
+        self.hold()
+        if self.ticks >= self.budget:
+            return self.result
+        return Status.RUNNING
+
+    def _hold(self) -> None:
+        self.hold()
+
+
+class GoTool(Controller):
+    """Drive to the table spot, then wait there until a tool lands in the basket (or the wait runs out)."""
+
+    def __init__(self, sim: Sim, nav: Navigator, bot: MobileBase, tools_in_basket) -> None:
+        super().__init__(sim)
+        self.nav, self.bot, self.tools_in_basket = nav, bot, tools_in_basket
+        self.waiting = False
+        self.released = False
+
+    def _start(self, goal) -> Status | None:
+        spot, self.wait_ticks = goal
+        self.spot = spot
+        self.waiting = False
+        self.released = False
+        self.waited = 0
+        self.before = {t.name for t in self.tools_in_basket()}
+        x, y, _ = self.bot.pose()
+        if math.dist((x, y), spot) < 0.08:
+            self.waiting = True
+            self.bot.stop()
+            return None
+        self.nav.start((spot[0], spot[1], 0.04), max(1, self.budget - self.wait_ticks))
+        if self.nav.status is not Status.RUNNING:
+            return self.fail(self.nav.reason)
+        return None
+
+    def _step(self) -> Status:
+        if not self.waiting:
+            status = self.nav.step()
+            if status is Status.SUCCEEDED:
+                self.waiting = True
+            elif status is not Status.RUNNING:
+                self.reason = self.nav.reason
+                return Status.FAILED if status is Status.FAILED else Status.TIMED_OUT
+            return Status.RUNNING
+        self.bot.stop()
+        self.waited += 1
+        if self.released or {t.name for t in self.tools_in_basket()} - self.before:
+            return Status.SUCCEEDED
+        if self.waited >= self.wait_ticks:
+            self.reason = "no tool was passed while waiting"
+            return Status.TIMED_OUT
+        return Status.RUNNING
+
+    def release(self) -> None:
+        """End the wait (the Fetch's pass to this robot ended without a tool)."""
+        self.released = True
+
+    def _stop(self) -> None:
+        if self.nav.status is Status.RUNNING:
+            self.nav.cancel()
+        self.bot.stop()
+
+    def _hold(self) -> None:
+        self.bot.stop()
+
+
+class WarehouseTeam:
+    """The warehouse's robots and their macro-actions (indices as in the abstract domain).
+
+    ``start(agent, action)`` starts a macro-action; ``tick()`` steps every
+    robot's controller once and advances the physics by one control period.
+    Agents: TurtleBots ``0 .. m-1``, then the Fetch ``m``.
+    """
+
+    def __init__(
+        self,
+        sim: Sim,
+        layout: WarehouseLayout,
+        bots: list[MobileBase],
+        arm: Arm,
+        arm_mjcf,
+        welds: dict[int, int],
+        *,
+        search_ticks: int = 6,
+        pass_ticks: int = 4,
+        wait_ticks: int = 1,
+        go_tool_wait: int = 10,
+        budget_factor: float = 3.0,
+        seed: int = 0,
+        arm_reach: float = 1.0,
+    ) -> None:
+        self.sim, self.layout, self.bots, self.arm = sim, layout, bots, arm
+        self.n_bots = m = len(bots)
+        self.n_humans = len(layout.workshops)
+        self.n_types = len(layout.tool_types)
+        self.search_ticks, self.pass_ticks, self.wait_ticks = search_ticks, pass_ticks, wait_ticks
+        self.go_tool_wait = go_tool_wait
+        self.budget_factor = budget_factor
+        self.tick_control = max(1, round(layout.tick_seconds / sim.control_dt))  # control ticks per abstract tick
+        m_ = arm.model
+        top = layout.table_geom
+        obstacles = [(np.array(m_.geom_pos[top]) + np.array(sim.data.xpos[m_.geom_bodyid[top]]), np.array(m_.geom_size[top]))]
+        self.manip = Manipulator(sim, arm, arm_mjcf, obstacles, welds=welds, reach=arm_reach)
+        self.manip.sync()
+        self._hold_arm = self.manip.hold
+        self.navs = []
+        for i, bot in enumerate(bots):
+            others = [b for b in bots if b is not bot]
+            nav = Navigator(sim, bot, layout.map, others=lambda o=others: [(*b.pose()[:2], b.params.radius) for b in o],
+                            seed=seed * 1000 + i * 100)
+            self.navs.append(nav)
+        self.go_tools = [GoTool(sim, nav, bot, lambda b=bot: self.tools_in(b)) for nav, bot in zip(self.navs, bots)]
+        self.controllers: list[Controller | None] = [None] * (m + 1)
+        self.actions = [-1] * (m + 1)
+        self.staged: list[tuple[ToolInfo, int]] = []  # (tool, slot), first staged first
+        self.pass_target: int | None = None
+        self.log: list[str] = []
+
+    # -- indices ---------------------------------------------------------------------------------
+
+    @property
+    def fetch(self) -> int:
+        return self.n_bots
+
+    def action_names(self, agent: int) -> list[str]:
+        if agent < self.n_bots:
+            return [f"Go-W{i}" for i in range(self.n_humans)] + ["Go-TR", "Go-Tool"]
+        return ["Wait-M"] + [f"Pass-to-M{i}" for i in range(self.n_bots)] + [f"Search-Tool{j}" for j in range(self.n_types)]
+
+    # -- physical state ------------------------------------------------------------------------
+
+    def tools_in(self, bot: MobileBase) -> list[ToolInfo]:
+        d = self.sim.data
+        return [t for t in self.layout.tools if bot.in_basket(d.xpos[t.body])]
+
+    def basket_counts(self, i: int) -> list[int]:
+        out = [0] * self.n_types
+        for t in self.tools_in(self.bots[i]):
+            out[t.type] += 1
+        return out
+
+    def staged_counts(self) -> list[int]:
+        out = [0] * self.n_types
+        for t, _ in self.staged:
+            out[t.type] += 1
+        return out
+
+    def at_spot(self, i: int, tol: float = 0.12) -> bool:
+        x, y, _ = self.bots[i].pose()
+        v, w = self.bots[i].speed()
+        return math.dist((x, y), self.layout.table_spots[i]) < tol and abs(v) < 0.05 and abs(w) < 0.2
+
+    def slot_free(self, k: int) -> bool:
+        sx, sy = self.layout.staging_slots[k]
+        d = self.sim.data
+        for t in self.layout.tools:
+            p = d.xpos[t.body]
+            if math.hypot(p[0] - sx, p[1] - sy) < 0.12 and abs(p[2] - self.layout.table_z) < 0.05:
+                return False
+        return all(slot != k for _, slot in self.staged)
+
+    def supply_tools(self, j: int) -> list[ToolInfo]:
+        """Tools of type j still in their supply stack, top first."""
+        x, y, _ = self.layout.supply[j]
+        d = self.sim.data
+        out = [t for t in self.layout.tools if t.type == j and math.hypot(d.xpos[t.body][0] - x, d.xpos[t.body][1] - y) < 0.06
+               and d.xpos[t.body][2] > self.layout.table_z - 0.01 and self.manip.held is not t]
+        return sorted(out, key=lambda t: -d.xpos[t.body][2])
+
+    # -- macro-actions -------------------------------------------------------------------------
+
+    def start(self, agent: int, action: int) -> Status:
+        """Start ``action`` for ``agent``; returns its status (it may end at once)."""
+        names = self.action_names(agent)
+        if not 0 <= action < len(names):
+            raise ValueError(f"agent {agent}: no macro-action {action} (has {names})")
+        old = self.controllers[agent]
+        if old is not None and old.status is Status.RUNNING:
+            old.cancel("preempted")
+        self.actions[agent] = action
+        if agent < self.n_bots:
+            ctrl, goal, budget = self._turtlebot(agent, action)
+        else:
+            ctrl, goal, budget = self._fetch(action)
+        self.controllers[agent] = ctrl
+        ctrl.start(goal, budget)
+        return ctrl.status
+
+    def _seconds(self, s: float) -> int:
+        return max(1, math.ceil(s / self.sim.control_dt))
+
+    def _turtlebot(self, i: int, a: int):
+        bot, nav = self.bots[i], self.navs[i]
+        lay = self.layout
+        x, y, _ = bot.pose()
+        if a < self.n_humans or a == self.n_humans:
+            target = lay.workshops[a] if a < self.n_humans else lay.wait_spot
+            dist = math.dist((x, y), target)
+            budget = self._seconds(10.0 + self.budget_factor * dist / bot.params.max_speed)
+            return nav, (target[0], target[1], 0.05), budget
+        spot = lay.table_spots[i]
+        dist = math.dist((x, y), spot)
+        wait = self.go_tool_wait * self.tick_control
+        budget = self._seconds(10.0 + self.budget_factor * dist / bot.params.max_speed) + wait
+        return self.go_tools[i], (spot, wait), budget
+
+    def _fetch(self, a: int):
+        nominal = self.tick_control
+        if a == 0:
+            return Hold(self.sim, self._hold_arm), None, self.wait_ticks * nominal
+        if a <= self.n_bots:
+            return self._pass(a - 1)
+        return self._search(a - 1 - self.n_bots)
+
+    def _search(self, j: int):
+        budget = int(self.budget_factor * self.search_ticks * self.tick_control)
+        idle = self.search_ticks * self.tick_control
+        free = [k for k in range(len(self.layout.staging_slots)) if self.slot_free(k)]
+        if len(self.staged) >= len(self.layout.staging_slots) or not free:
+            return Hold(self.sim, self._hold_arm, Status.FAILED), "staging area full", idle
+        tools = self.supply_tools(j)
+        if not tools:
+            return Hold(self.sim, self._hold_arm, Status.FAILED), f"no {self.layout.tool_types[j]} left", idle
+        tool, slot = tools[0], free[0]
+        sx, sy = self.layout.staging_slots[slot]
+        bx, by = self.arm.base_pose()[0][:2]
+        phi = math.atan2(sy - by, sx - bx)
+        goal = PickPlace(tool, Place(sx, sy, self.layout.table_z, yaw=phi))
+        return _Staging(self, tool, slot), goal, budget
+
+    def _pass(self, i: int):
+        budget = int(self.budget_factor * self.pass_ticks * self.tick_control)
+        if not self.staged:
+            return _EmptyPass(self, i), None, self.pass_ticks * self.tick_control
+        tool, slot = self.staged[0]
+        bot = self.bots[i]
+        lay = self.layout
+        sx, sy = lay.staging_slots[slot]
+        bx, by = self.arm.base_pose()[0][:2]
+        back = Place(sx, sy, lay.table_z, yaw=math.atan2(sy - by, sx - bx))
+        basket_z = float(bot.basket_frame()[0][2])  # height of the basket floor (the robot stands on the floor)
+
+        def place() -> Place:
+            pos, rot = bot.basket_frame()
+            if math.dist(pos[:2], lay.table_spots[i]) > 0.4:  # no robot there: aim at the hand-over spot
+                pos = np.array([*lay.table_spots[i], basket_z])
+            byaw = math.atan2(rot[1, 0], rot[0, 0])
+            _, r_now = self.arm.ee_pose()
+
+            def yaw(rel: float) -> float:  # align the tool with the basket walls
+                opts = [byaw + k * math.pi / 2 - rel for k in range(4)]
+                return closest_yaw(opts, ee_yaw(r_now))
+
+            return Place(float(pos[0]), float(pos[1]), float(pos[2]) + 0.004, yaw=yaw)
+
+        def release_ok() -> bool:
+            d = self.sim.data
+            p = d.xpos[tool.body]
+            v, w = bot.speed()
+            pos, _ = bot.basket_frame()
+            return bool(bot.in_basket(p, margin=0.03, height=0.08) and abs(v) < 0.05 and abs(w) < 0.2
+                        and p[2] - pos[2] < 0.06)
+
+        def approach_ok() -> bool:  # a robot stands at the hand-over spot
+            pos, _ = bot.basket_frame()
+            return math.dist(pos[:2], lay.table_spots[i]) < 0.3
+
+        goal = PickPlace(tool, place, release_ok=release_ok, fallback=back, approach_ok=approach_ok,
+                         carry_height=lay.table_z + 0.3)
+        return _Passing(self, tool, slot, i), goal, budget
+
+    def tick(self) -> list[Status]:
+        """Step every robot's controller once, then advance the physics one control period."""
+        out = []
+        for agent, ctrl in enumerate(self.controllers):
+            if ctrl is None:
+                if agent == self.fetch:
+                    self._hold_arm()
+                else:
+                    self.bots[agent].stop()
+                out.append(Status.SUCCEEDED)
+                continue
+            out.append(ctrl.step())
+        self.sim.advance()
+        return out
+
+    def status(self, agent: int) -> Status:
+        c = self.controllers[agent]
+        return Status.SUCCEEDED if c is None else c.status
+
+    def reason(self, agent: int) -> str:
+        c = self.controllers[agent]
+        return "" if c is None else c.reason
+
+
+class _Staging(Controller):
+    """Search-Tool(j): pick the tool from its stack and place it in a free staging slot."""
+
+    def __init__(self, team: WarehouseTeam, tool: ToolInfo, slot: int) -> None:
+        super().__init__(team.sim)
+        self.team, self.tool, self.slot = team, tool, slot
+        self.manip = team.manip
+
+    def _start(self, goal) -> Status | None:
+        self.manip.start(goal, self.budget)
+        return None if self.manip.status is Status.RUNNING else self.fail(self.manip.reason)
+
+    def _step(self) -> Status:
+        status = self.manip.step()
+        if status is Status.RUNNING:
+            return status
+        self.reason = self.manip.reason
+        d = self.sim.data
+        p = d.xpos[self.tool.body]
+        sx, sy = self.team.layout.staging_slots[self.slot]
+        if status is Status.SUCCEEDED and math.hypot(p[0] - sx, p[1] - sy) < 0.05 and abs(p[2] - self.team.layout.table_z) < 0.01:
+            self.team.staged.append((self.tool, self.slot))
+            self.team.log.append(f"staged {self.tool.name} in slot {self.slot}")
+            return Status.SUCCEEDED
+        if status is Status.SUCCEEDED:
+            self.reason = f"{self.tool.name} did not end up in staging slot {self.slot}"
+            return Status.FAILED
+        return status
+
+    def _stop(self) -> None:
+        if self.manip.status is Status.RUNNING:
+            self.manip.cancel(self.reason or "stopped")
+
+    def _hold(self) -> None:
+        self.manip.step()
+
+
+class _Passing(Controller):
+    """Pass-to-M(i): hand the first staged tool to TurtleBot i's basket, or put it back."""
+
+    def __init__(self, team: WarehouseTeam, tool: ToolInfo, slot: int, i: int) -> None:
+        super().__init__(team.sim)
+        self.team, self.tool, self.slot, self.i = team, tool, slot, i
+        self.manip = team.manip
+
+    def _start(self, goal) -> Status | None:
+        self.waiting_at_start = self.team.at_spot(self.i)
+        self.manip.start(goal, self.budget)
+        return None if self.manip.status is Status.RUNNING else self.fail(self.manip.reason)
+
+    def _step(self) -> Status:
+        status = self.manip.step()
+        if status is Status.RUNNING:
+            return status
+        self.reason = self.manip.reason
+        team = self.team
+        bot = team.bots[self.i]
+        if status is Status.SUCCEEDED and bot.in_basket(self.sim.data.xpos[self.tool.body]):
+            team.staged = [(t, s) for t, s in team.staged if t is not self.tool]
+            team.log.append(f"passed {self.tool.name} to turtlebot_{self.i}")
+            return Status.SUCCEEDED
+        if status is Status.SUCCEEDED:
+            self.reason = f"{self.tool.name} is not in turtlebot_{self.i}'s basket"
+            return Status.FAILED
+        return status
+
+    def _stop(self) -> None:
+        if self.manip.status is Status.RUNNING:
+            self.manip.cancel(self.reason or "stopped")
+
+    def _hold(self) -> None:
+        self.manip.step()
+
+
+class _EmptyPass(Controller):
+    """Pass-to-M(i) with nothing staged: the waiting TurtleBot is released empty-handed."""
+
+    def __init__(self, team: WarehouseTeam, i: int) -> None:
+        super().__init__(team.sim)
+        self.team, self.i = team, i
+
+    def _start(self, goal) -> Status | None:
+        self.waiting_at_start = self.team.at_spot(self.i)
+        return None
+
+    def _step(self) -> Status:
+        self.team._hold_arm()
+        if self.ticks < self.budget:
+            return Status.RUNNING
+        if self.waiting_at_start and self.team.at_spot(self.i):
+            go = self.team.go_tools[self.i]
+            if go.status is Status.RUNNING:
+                go.release()
+            return Status.SUCCEEDED
+        self.reason = f"turtlebot_{self.i} was not waiting at its table spot"
+        return Status.FAILED
+
+    def _hold(self) -> None:
+        self.team._hold_arm()

@@ -39,7 +39,7 @@ from dm_control import mjcf  # noqa: E402
 from controllers.handles import Arm, MobileBase  # noqa: E402
 from controllers.navigation import Map2D  # noqa: E402
 from controllers.protocol import Sim  # noqa: E402
-from controllers.warehouse import ToolInfo, WarehouseLayout  # noqa: E402
+from controllers.warehouse import ToolInfo, WarehouseLayout, WarehouseTeam  # noqa: E402
 from twin import robots  # noqa: E402
 from twin.registry import entry  # noqa: E402
 from twin.scenario import Fields, Scenario, ScenarioFileError, load_scenario  # noqa: E402
@@ -365,6 +365,25 @@ class Arena:
             mujoco.mj_step(m, d, self.sim.substeps)
         d.time = 0.0
         self.sim.ticks = 0
+
+    def welds(self) -> dict[int, int]:
+        """Tool body id -> the (inactive) weld equality that may assist its grasp."""
+        m = self.model
+        return {int(m.eq_obj2id[i]): i for i in range(m.neq) if m.equality(i).name.startswith("grasp_")}
+
+    def team(self, seed: int = 0, **options) -> WarehouseTeam:
+        """The robots' warehouse macro-actions (controllers) in this arena."""
+        f = self.scenario.fields
+        fetch, bots = f.section("fetch"), f.section("turtlebots")
+        kw = dict(
+            search_ticks=fetch.integer("search_ticks"),
+            pass_ticks=fetch.integer("pass_ticks"),
+            wait_ticks=fetch.integer("wait_ticks"),
+            go_tool_wait=bots.integer("go_tool_wait"),
+            seed=seed,
+        )
+        kw.update(options)
+        return WarehouseTeam(self.sim, self.layout, self.turtlebots, self.fetch, self.arm_spec.mjcf_path, self.welds(), **kw)
 
     def robot_contacts(self, bot: MobileBase, geoms: list[int]) -> bool:
         """Whether a robot touches any of ``geoms`` (e.g. the walls) now."""

@@ -96,6 +96,7 @@ class RobotSpec:
     pads: tuple[str, ...] = ()
     gripper_open: float = 0.0
     gripper_closed: float = 0.0
+    posture_cost: tuple[float, ...] = ()
     efforts: tuple[float, ...] = ()
     extra: dict[str, Any] = field(default_factory=dict)
 
@@ -150,6 +151,7 @@ class RobotSpec:
                 max_velocity=self.max_velocity,
                 gripper_open=self.gripper_open,
                 gripper_closed=self.gripper_closed,
+                posture_cost=self.posture_cost,
             ),
         )
 
@@ -282,6 +284,9 @@ def _arm(f: Fields, frames: Fields, check: "_Checker", model, common: dict) -> R
     vmax = arm.numbers("max_velocity", len(joints))
     if any(v <= 0 for v in vmax):
         raise RobotModelError(f"{f.path}: field 'arm.max_velocity' must be positive")
+    posture_cost = tuple(arm.numbers("posture_cost", len(joints), [1e-2] * len(joints)))
+    if any(c < 0 for c in posture_cost):
+        raise RobotModelError(f"{f.path}: field 'arm.posture_cost' must not be negative")
     clearance = tuple(arm.get("clearance_geoms", list, []))
     for g in clearance:
         check.geom(g, "arm.clearance_geoms")
@@ -305,6 +310,7 @@ def _arm(f: Fields, frames: Fields, check: "_Checker", model, common: dict) -> R
         arm_actuators=actuators,
         max_velocity=tuple(vmax),
         home=tuple(home),
+        posture_cost=posture_cost,
         clearance_geoms=clearance,
         gripper_joints=gj,
         gripper_actuators=ga,

@@ -135,7 +135,7 @@
   </worldbody>
 
   <actuator>
-    <position name="base_yaw" joint="base_yaw_joint" kp="400" kv="60" forcerange="-60 60"/>
+    <position name="base_yaw" joint="base_yaw_joint" kp="1500" kv="250" forcerange="-55 55"/>
     <position name="torso_lift" joint="torso_lift_joint" kp="20000" kv="1500" forcerange="-450 450"/>
     <position name="shoulder_pan" joint="shoulder_pan_joint" kp="400" kv="30" forcerange="-33.82 33.82"/>
     <position name="shoulder_lift" joint="shoulder_lift_joint" kp="800" kv="50" forcerange="-131.76 131.76"/>

@@ -1,0 +1,194 @@
+"""Physics twin controllers (issue 4): navigation, manipulation and the warehouse macro-actions, in real physics."""
+
+import math
+
+import numpy as np
+import pytest
+
+from controllers.manipulation import Manipulator, Reach, top_down
+from controllers.navigation import Navigator, Planner2D
+from controllers.protocol import Status
+from twin import arena
+
+WAREHOUSES = ["warehouse-single", "warehouse-a", "warehouse-b", "warehouse-c", "warehouse-d", "warehouse-e"]
+
+
+def waypoints(lay, i=0, starts=False):
+    """The targets of TurtleBot i's macro-actions: workshops, the wait spot, its table spot (and the starts)."""
+    pts = {f"W{k}": p for k, p in enumerate(lay.workshops)}
+    pts["TR"] = lay.wait_spot
+    pts[f"T{i}"] = lay.table_spots[i]
+    if starts:
+        pts.update({f"S{k}": p for k, p in enumerate(lay.starts)})
+    return pts
+
+
+def run(a, ctrl, hold=None, limit=5000, watch=None):
+    touched = False
+    while ctrl.status is Status.RUNNING and limit:
+        ctrl.step()
+        if hold:
+            hold()
+        a.sim.advance()
+        limit -= 1
+        if watch:
+            touched = touched or watch()
+    return touched
+
+
+@pytest.fixture(scope="module")
+def arena_a():
+    return arena.build("warehouse-a")
+
+
+@pytest.mark.parametrize("scenario_id", WAREHOUSES)
+def test_planner_connects_every_waypoint_pair_of_every_arena(scenario_id):
+    """OMPL finds a collision-free path (inflated by the robot radius) between every pair of waypoints."""
+    a = arena.build(scenario_id, reset=False)
+    lay = a.layout
+    for i, bot in enumerate(a.turtlebots):
+        planner = Planner2D(lay.map, bot.params.radius)
+        pts = list(waypoints(lay, i, starts=i == 0).values())
+        for p in pts:
+            for q in pts:
+                if p == q:
+                    continue
+                path = planner.plan(p, q, seed=1)
+                assert path is not None, (scenario_id, i, p, q, planner.last_reason)
+                assert path[0] == pytest.approx(p) and path[-1] == pytest.approx(q)
+                for (x0, y0), (x1, y1) in zip(path, path[1:]):  # every segment keeps the clearance
+                    n = max(2, int(math.dist((x0, y0), (x1, y1)) / 0.02))
+                    for t in np.linspace(0, 1, n):
+                        x, y = x0 + t * (x1 - x0), y0 + t * (y1 - y0)
+                        near_start = math.dist((x, y), p) < 0.3
+                        assert lay.map.clearance(x, y) >= (0.5 if near_start else 1.0) * bot.params.radius
+
+
+def test_navigation_reaches_every_waypoint_from_every_other_without_touching_a_wall(arena_a):
+    a = arena_a
+    a.reset()
+    team = a.team()
+    bot, nav = a.turtlebots[0], team.navs[0]
+    obstacles = a.wall_geoms + [a.layout.table_geom]
+    pts = waypoints(a.layout)
+    for na, p in pts.items():
+        for nb, q in pts.items():
+            if na == nb:
+                continue
+            bot.set_pose(p[0], p[1], math.atan2(q[1] - p[1], q[0] - p[0]) + 0.8)
+            a.sim.forward()
+            nav.start((q[0], q[1], 0.05), 2000)
+            touched = run(a, nav, team.manip.hold, watch=lambda: a.robot_contacts(bot, obstacles))
+            x, y, _ = bot.pose()
+            assert nav.status is Status.SUCCEEDED, (na, nb, nav.reason)
+            assert math.dist((x, y), q) < 0.05 and not touched, (na, nb)
+
+
+def test_a_goal_inside_an_obstacle_fails_at_once(arena_a):
+    a = arena_a
+    a.reset()
+    nav = Navigator(a.sim, a.turtlebots[0], a.layout.map)
+    cx = sum(a.layout.table_rect[::2]) / 2
+    cy = sum(a.layout.table_rect[1::2]) / 2
+    assert nav.start((cx, cy), 100) is Status.FAILED  # the middle of the table
+    assert "inside an obstacle" in nav.reason and nav.ticks == 0
+    assert nav.start((a.scenario.fields.section("map").number("room_boundary_x"), 0.5), 100) is Status.FAILED  # a wall
+
+
+def test_the_waffle_pi_is_chosen_by_name_and_navigates():
+    a = arena.build("warehouse-a", mobile="turtlebot3_waffle_pi")
+    assert a.mobile_spec.name == "turtlebot3_waffle_pi"
+    team = a.team()
+    w0 = a.layout.workshops[0]
+    team.start(0, 0)  # Go-W0
+    while team.status(0) is Status.RUNNING:
+        team.tick()
+    x, y, _ = a.turtlebots[0].pose()
+    assert team.status(0) is Status.SUCCEEDED and math.dist((x, y), w0) < 0.05
+
+
+def test_an_unreachable_ik_target_ends_failed_and_never_hangs(arena_a):
+    a = arena_a
+    a.reset()
+    top = a.layout.table_geom
+    man = Manipulator(a.sim, a.fetch, a.arm_spec.mjcf_path,
+                      [(a.data.geom_xpos[top].copy(), a.model.geom_size[top].copy())], reach=1.0)
+    base, _ = a.fetch.base_pose()
+    assert man.start(Reach((base[0] + 3.0, base[1], 1.0)), 200) is Status.FAILED  # far out of reach: at once
+    man.start(Reach((base[0] + 0.95, base[1], 0.3), top_down(0.0)), 400)  # within the reach test, not for the arm
+    run(a, man, limit=500)
+    assert man.status in (Status.FAILED, Status.TIMED_OUT) and man.ticks <= 400
+    assert "cannot reach" in man.reason or "did not get" in man.reason or man.status is Status.TIMED_OUT
+
+
+def test_fetch_searches_each_tool_type_into_the_staging_area(arena_a):
+    a = arena_a
+    a.reset()
+    team = a.team()
+    d, lay = a.data, a.layout
+    for j in range(3):
+        if j == 2:  # staging holds 2: free a slot by moving a staged tool away (as a pass would)
+            tool, _ = team.staged.pop(0)
+            d.qpos[a.model.jnt_qposadr[tool.joint]: a.model.jnt_qposadr[tool.joint] + 3] = [0.3, 0.3, 0.05]
+            a.sim.forward()
+        team.start(team.fetch, 1 + team.n_bots + j)
+        while team.status(team.fetch) is Status.RUNNING:
+            team.tick()
+        assert team.status(team.fetch) is Status.SUCCEEDED, team.reason(team.fetch)
+        tool, slot = team.staged[-1]
+        assert tool.type == j
+        sx, sy = lay.staging_slots[slot]
+        p = d.xpos[tool.body]
+        assert math.hypot(p[0] - sx, p[1] - sy) < 0.03 and abs(p[2] - lay.table_z) < 0.005
+    # staging full: Search-Tool idles its duration and ends failed, nothing moves
+    team.start(team.fetch, 1 + team.n_bots + 0)
+    while team.status(team.fetch) is Status.RUNNING:
+        team.tick()
+    assert team.status(team.fetch) is Status.FAILED and "full" in team.reason(team.fetch)
+
+
+def test_fetch_passes_into_a_waiting_turtlebot_which_delivers_it(arena_a):
+    a = arena_a
+    a.reset()
+    team = a.team()
+    F = team.fetch
+    team.start(F, 1 + team.n_bots + 2)  # Search-Tool(drill), the heaviest
+    team.start(0, team.n_humans + 1)  # TurtleBot 0: Go-Tool
+    while team.status(F) is Status.RUNNING or not team.go_tools[0].waiting:
+        team.tick()
+    assert team.status(F) is Status.SUCCEEDED
+    team.start(F, 1)  # Pass-to-M0
+    while team.status(F) is Status.RUNNING:
+        team.tick()
+    assert team.status(F) is Status.SUCCEEDED, team.reason(F)
+    assert team.basket_counts(0) == [0, 0, 1] and team.staged == []
+    for _ in range(3):
+        team.tick()
+    assert team.status(0) is Status.SUCCEEDED  # its Go-Tool ended: a tool arrived
+    team.start(0, 0)  # Go-W0 with the drill in the basket
+    while team.status(0) is Status.RUNNING:
+        team.tick()
+    x, y, _ = a.turtlebots[0].pose()
+    assert team.status(0) is Status.SUCCEEDED and math.dist((x, y), a.layout.workshops[0]) < 0.05
+    assert team.basket_counts(0) == [0, 0, 1]
+
+
+def test_a_pass_with_no_turtlebot_present_releases_nothing(arena_a):
+    a = arena_a
+    a.reset()
+    team = a.team()
+    F = team.fetch
+    team.start(F, 1 + team.n_bots + 0)
+    while team.status(F) is Status.RUNNING:
+        team.tick()
+    tool, slot = team.staged[0]
+    team.start(F, 1)  # Pass-to-M0: TurtleBot 0 is still at its start
+    while team.status(F) is Status.RUNNING:
+        team.tick()
+        assert not a.turtlebots[0].in_basket(a.data.xpos[tool.body])
+        assert a.data.xpos[tool.body][2] > a.layout.table_z - 0.01  # never dropped off the table
+    assert team.status(F) is Status.FAILED and "put back" in team.reason(F)
+    sx, sy = a.layout.staging_slots[slot]
+    p = a.data.xpos[tool.body]
+    assert math.hypot(p[0] - sx, p[1] - sy) < 0.03 and abs(p[2] - a.layout.table_z) < 0.005
+    assert team.staged and team.staged[0][0] is tool
