@@ -1,27 +1,33 @@
-"""``twin train`` and ``twin eval``, registered through the ``twin.commands`` entry points."""
+"""``twin train`` and ``twin eval``, registered through the ``twin.commands`` entry points.
+
+The heavy imports (torch) happen inside the commands, so that registering
+them keeps ``twin list`` and the other built-in commands quick.
+"""
 
 from __future__ import annotations
 
 import argparse
+import ast
 import sys
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from learners.presets import PresetError, build_configs, matching_preset, parse_assignment, preset
 from learners.registry import learner_class, learner_names
-from learners.runner import TrainSetup, evaluate, episode_seed, load_policy, train
 from twin import registry
 
 CLI_EVAL_STREAM = 2
 
 
 def _assignment(text: str) -> tuple[str, Any]:
+    """``KEY=VALUE`` with a Python literal value (strings may be bare)."""
+    if "=" not in text:
+        raise argparse.ArgumentTypeError(f"settings are KEY=VALUE, got {text!r}")
+    key, raw = text.split("=", 1)
     try:
-        return parse_assignment(text)
-    except PresetError as exc:
-        raise argparse.ArgumentTypeError(str(exc)) from exc
+        value = ast.literal_eval(raw)
+    except (ValueError, SyntaxError):
+        value = raw
+    return key.strip(), value
 
 
 def _fail(exc: Exception) -> int:
@@ -51,7 +57,10 @@ def register_train(sub) -> None:
     p.set_defaults(func=cmd_train)
 
 
-def setup_from_args(args: argparse.Namespace) -> TrainSetup:
+def setup_from_args(args: argparse.Namespace):
+    from learners.presets import build_configs, matching_preset, preset
+    from learners.runner import TrainSetup
+
     learner_class(args.learner)
     options = dict(args.option)
     chosen = preset(args.learner, args.preset) if args.preset else matching_preset(args.learner, args.scenario,
@@ -74,6 +83,9 @@ def setup_from_args(args: argparse.Namespace) -> TrainSetup:
 
 
 def cmd_train(args: argparse.Namespace) -> int:
+    from learners.presets import PresetError
+    from learners.runner import train
+
     try:
         setup = setup_from_args(args)
     except (PresetError, ValueError, registry.UnknownScenarioError) as exc:
@@ -109,6 +121,10 @@ def register_eval(sub) -> None:
 
 
 def cmd_eval(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from learners.runner import episode_seed, evaluate, load_policy
+
     if args.episodes < 1:
         return _fail(ValueError(f"--episodes must be at least 1, got {args.episodes}"))
     try:

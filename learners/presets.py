@@ -15,7 +15,6 @@ there is one, else the defaults.  ``--set key=value`` overrides any setting.
 
 from __future__ import annotations
 
-import ast
 import dataclasses
 import tomllib
 from dataclasses import dataclass
@@ -90,18 +89,6 @@ def matching_preset(learner: str, scenario: str, options: dict[str, Any]) -> Pre
         if own == wanted:
             return p
     return None
-
-
-def parse_assignment(text: str) -> tuple[str, Any]:
-    """``key=value`` with a Python literal value (strings may be bare)."""
-    if "=" not in text:
-        raise PresetError(f"settings are KEY=VALUE, got {text!r}")
-    key, raw = text.split("=", 1)
-    try:
-        value = ast.literal_eval(raw)
-    except (ValueError, SyntaxError):
-        value = raw
-    return key.strip(), value
 
 
 def _coerce(key: str, value: Any, default: Any) -> Any:

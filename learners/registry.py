@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import difflib
 import importlib
+from typing import TYPE_CHECKING
 
-from learners.base import Learner
+if TYPE_CHECKING:
+    from learners.base import Learner
 
 LEARNERS: dict[str, str] = {
     "mac_iac": "learners.mac_iac:MacIAC",
@@ -23,7 +25,7 @@ def learner_names() -> list[str]:
     return list(LEARNERS)
 
 
-def learner_class(name: str) -> type[Learner]:
+def learner_class(name: str) -> "type[Learner]":
     if name not in LEARNERS:
         close = difflib.get_close_matches(name, LEARNERS, n=2, cutoff=0.5)
         hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""

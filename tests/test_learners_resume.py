@@ -1,0 +1,64 @@
+"""A run stopped after a checkpoint and resumed continues exactly as the uninterrupted run."""
+
+import csv
+
+import pytest
+import torch
+
+from learners import checkpoint
+from learners.presets import build_configs, preset
+from learners.runner import TrainSetup, train
+
+
+def quick_setup(learner):
+    quick = preset(learner, "quick")
+    settings = {**quick.hyperparameters, "episodes": 48, "eval_every": 8, "checkpoint_every": 16}
+    run, config = build_configs(learner, settings)
+    return TrainSetup(quick.scenario, quick.scenario_options, learner, run, config, seed=3)
+
+
+def rows(path):
+    with open(path) as f:
+        return [{k: v for k, v in row.items() if k != "wall_time"} for row in csv.DictReader(f)]
+
+
+def assert_same_state(a, b, where=""):
+    if isinstance(a, torch.Tensor):
+        assert torch.equal(a, b), where
+    elif isinstance(a, dict):
+        assert a.keys() == b.keys(), where
+        for k in a:
+            assert_same_state(a[k], b[k], f"{where}.{k}")
+    elif isinstance(a, (list, tuple)):
+        assert len(a) == len(b), where
+        for i, (x, y) in enumerate(zip(a, b)):
+            assert_same_state(x, y, f"{where}[{i}]")
+    else:
+        assert a == b, where
+
+
+@pytest.mark.parametrize("learner", ["mac_iaicc", "mac_cac"])
+def test_resume_continues_bit_for_bit(learner, tmp_path):
+    whole, pieces = tmp_path / "whole", tmp_path / "pieces"
+    train(quick_setup(learner), whole, progress=False)
+
+    crashed = train(quick_setup(learner), pieces, progress=False, stop_at=28)
+    assert not crashed.finished and crashed.episodes == 28
+    saved = checkpoint.load(pieces / "checkpoint.pt")
+    assert saved["runner"]["episodes"] == 16          # what the crash lost is redone from here
+    assert len(rows(pieces / "log.csv")) > saved["runner"]["rows"]
+
+    resumed = train(quick_setup(learner), pieces, resume=True, progress=False)
+    assert resumed.finished and resumed.episodes == 48
+    assert rows(pieces / "log.csv") == rows(whole / "log.csv")
+    a, b = checkpoint.load(whole / "checkpoint.pt"), checkpoint.load(pieces / "checkpoint.pt")
+    assert_same_state(a["learner"], b["learner"], "learner")
+    assert_same_state(a["rng"], b["rng"], "rng")
+
+
+def test_resume_refuses_a_different_configuration(tmp_path):
+    setup = quick_setup("mac_iac")
+    train(setup, tmp_path, progress=False, stop_at=16)
+    setup.learner_config.actor_lr = 0.1
+    with pytest.raises(checkpoint.CheckpointError, match="actor_lr"):
+        train(setup, tmp_path, resume=True, progress=False)
