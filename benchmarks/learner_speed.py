@@ -1,0 +1,66 @@
+"""Training speed of each learner: episodes per second, with the reference settings (presets).
+
+Runs every learner for a short stretch on Box Pushing 10x10 and Warehouse-A in
+one process (one torch thread), with the preset's environments and episodes
+per training step, and reports training episodes per second (collection and
+learning together; evaluation and checkpointing are left out of the timing)
+and what that means for the thesis's 40k-episode protocol.
+
+    python benchmarks/learner_speed.py [--episodes 200] [--learners mac_iaicc ...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import tempfile
+import time
+
+import torch
+
+from learners.presets import build_configs, matching_preset
+from learners.registry import learner_names
+from learners.runner import TrainSetup, train
+
+SCENARIOS = {"box-pushing-10": ("box-pushing", {"grid": 10}), "warehouse-a": ("warehouse-a", {})}
+
+
+def measure(learner: str, scenario: str, options: dict, episodes: int) -> dict:
+    chosen = matching_preset(learner, scenario, options)
+    settings = dict(chosen.hyperparameters) if chosen else {}
+    batch = settings.get("episodes_per_train", 8)
+    episodes = max(episodes // batch, 1) * batch
+    # evaluate only once at the start (1 episode), no checkpoint until the end
+    settings.update(episodes=episodes, eval_every=10**9, eval_episodes=1, checkpoint_every=10**9)
+    run, config = build_configs(learner, settings)
+    setup = TrainSetup(scenario, {**(chosen.scenario_options if chosen else {}), **options}, learner, run, config)
+    with tempfile.TemporaryDirectory() as out:
+        start = time.perf_counter()
+        result = train(setup, out, progress=False)
+        elapsed = time.perf_counter() - start
+    return {"preset": chosen.full_name if chosen else "defaults", "episodes": result.episodes, "seconds": elapsed,
+            "batch": run.episodes_per_train, "envs": run.slots}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--episodes", type=int, default=200)
+    parser.add_argument("--learners", nargs="+", default=learner_names())
+    parser.add_argument("--scenarios", nargs="+", default=list(SCENARIOS), choices=list(SCENARIOS))
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+    torch.optim.Adam([torch.zeros(1, requires_grad=True)])  # pay torch's one-time optimizer import up front
+    print(f"# learner speed ({platform.processor() or platform.machine()}, torch {torch.__version__}, 1 thread)\n")
+    print("| learner | scenario | preset | envs | episodes/train | episodes | s | episodes/s | 40k episodes |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for learner in args.learners:
+        for name in args.scenarios:
+            scenario, options = SCENARIOS[name]
+            r = measure(learner, scenario, options, args.episodes)
+            rate = r["episodes"] / r["seconds"]
+            print(f"| {learner} | {name} | {r['preset']} | {r['envs']} | {r['batch']} | {r['episodes']} | "
+                  f"{r['seconds']:.1f} | {rate:.1f} | {40_000 / rate / 60:.0f} min |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
