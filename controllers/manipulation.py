@@ -570,8 +570,8 @@ class Manipulator(Controller):
             yaw = ee_yaw(r_ee)
         elif callable(place.yaw):
             yaw = place.yaw(rel_yaw)
-        else:
-            yaw = float(place.yaw)
+        else:  # a yaw or its opposite: the gripper closes the same way
+            yaw = closest_yaw([float(place.yaw), float(place.yaw) + math.pi], ee_yaw(r_ee))
         rot = top_down(yaw)
         target_tool = np.array([place.x, place.y, place.z + 0.005])
         ee_target = target_tool - rot @ rel

@@ -303,8 +303,22 @@ class WarehouseTeam:
         sx, sy = self.layout.staging_slots[slot]
         bx, by = self.arm.base_pose()[0][:2]
         phi = math.atan2(sy - by, sx - bx)
-        goal = PickPlace(tool, Place(sx, sy, self.layout.table_z, yaw=phi))
+        goal = PickPlace(tool, Place(sx, sy, self.layout.table_z, yaw=phi), carry_height=self.carry_height())
         return _Staging(self, tool, slot), goal, budget
+
+    def carry_height(self) -> float:
+        """End-effector height for carrying: a held tool clears every stack on the table."""
+        d = self.sim.data
+        lay = self.layout
+        top = lay.table_z
+        for t in lay.tools:
+            if self.manip.held is t:
+                continue
+            p = d.xpos[t.body]
+            x0, y0, x1, y1 = lay.table_rect
+            if x0 <= p[0] <= x1 and y0 <= p[1] <= y1:
+                top = max(top, p[2] + t.height)
+        return max(top + 0.09, lay.table_z + 0.2)
 
     def _pass(self, i: int):
         budget = int(self.budget_factor * self.pass_ticks * self.tick_control)
@@ -344,7 +358,7 @@ class WarehouseTeam:
             return math.dist(pos[:2], lay.table_spots[i]) < 0.3
 
         goal = PickPlace(tool, place, release_ok=release_ok, fallback=back, approach_ok=approach_ok,
-                         carry_height=lay.table_z + 0.3)
+                         carry_height=self.carry_height())
         return _Passing(self, tool, slot, i), goal, budget
 
     def tick(self) -> list[Status]:
