@@ -130,6 +130,14 @@ class MobileBase:
     def basket_frame(self) -> tuple[np.ndarray, np.ndarray]:
         return self.data.site_xpos[self.basket].copy(), self.data.site_xmat[self.basket].reshape(3, 3).copy()
 
+    def in_basket_many(self, points: np.ndarray, margin: float = 0.0, height: float = 0.15) -> np.ndarray:
+        """Vectorised :meth:`in_basket` for an (n, 3) array of world points."""
+        pos = self.data.site_xpos[self.basket]
+        rot = self.data.site_xmat[self.basket].reshape(3, 3)
+        local = (np.asarray(points, dtype=float) - pos) @ rot
+        hx, hy = self.basket_half[0] - margin, self.basket_half[1] - margin
+        return (np.abs(local[:, 0]) <= hx) & (np.abs(local[:, 1]) <= hy) & (local[:, 2] >= -0.01) & (local[:, 2] <= height)
+
     def in_basket(self, point: np.ndarray, margin: float = 0.0, height: float = 0.15) -> bool:
         """Whether a world point lies over the basket floor (inside its walls, up to ``height``)."""
         pos, rot = self.basket_frame()

@@ -294,7 +294,7 @@ class Manipulator(Controller):
     tolerance = 0.006  # m, end-effector position at a waypoint
     approach = 0.08  # m above grasp and place poses
     retract = 0.15  # m up after a release
-    ik_every = 2  # control ticks per IK step
+    ik_period = 0.16  # s between IK steps (a whole number of control ticks; set points ramp in between)
 
     def __init__(
         self,
@@ -307,6 +307,7 @@ class Manipulator(Controller):
     ) -> None:
         super().__init__(sim)
         self.arm = arm
+        self.ik_every = max(1, round(self.ik_period / sim.control_dt))
         self.gravity = gravity_for(arm, mjcf_path)
         self.ik = ArmIK(arm, mjcf_path, obstacles)
         self.welds = dict(welds or {})  # tool body -> weld equality id

@@ -106,6 +106,12 @@ class Planner2D:
         self.last_reason = ""
         self.plans = 0
 
+    def _rows(self) -> list[list[float]]:
+        """The clearance raster as nested lists (faster to index from Python than an array)."""
+        if getattr(self, "_raster_rows", None) is None:
+            self._raster_rows = self.map.raster.tolist()
+        return self._raster_rows
+
     def valid(self, x: float, y: float, others: Sequence[tuple[float, float, float]] = ()) -> bool:
         need = self.radius + self.margin
         if self.map.clearance(x, y) < need:
@@ -130,10 +136,19 @@ class Planner2D:
         sx, sy = start
         need = self.radius + self.margin
         soft = self.map.clearance(sx, sy) < need or not self.valid(sx, sy, others)
+        rows = self._rows()
+        inv = 1.0 / self.map.resolution
+        n_i, n_j = len(rows), len(rows[0])
+        near = [(ox, oy, (need + orad) ** 2) for ox, oy, orad in others]
 
         def ok(x: float, y: float) -> bool:
-            if self.valid(x, y, others):
-                return True
+            i, j = int(y * inv), int(x * inv)
+            if 0 <= i < n_i and 0 <= j < n_j and rows[i][j] >= need:
+                for ox, oy, r2 in near:
+                    if (x - ox) ** 2 + (y - oy) ** 2 < r2:
+                        break
+                else:
+                    return True
             # leave a start pose that is closer to an obstacle than the margin (e.g. a hand-over spot)
             if soft and (x - sx) ** 2 + (y - sy) ** 2 < 0.3**2:
                 return self.map.clearance(x, y) >= 0.5 * self.radius and all(
@@ -145,7 +160,7 @@ class Planner2D:
         ss = og.SimpleSetup(self.space)
         ss.setStateValidityChecker(lambda s: ok(s[0], s[1]))
         si = ss.getSpaceInformation()
-        si.setStateValidityCheckingResolution(0.01 / max(self.map.width, self.map.height) * 1.0)
+        si.setStateValidityCheckingResolution(0.015 / math.hypot(self.map.width, self.map.height))
         a = self.space.allocState()
         a[0], a[1] = float(sx), float(sy)
         b = self.space.allocState()

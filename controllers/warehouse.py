@@ -192,6 +192,7 @@ class WarehouseTeam:
         self.actions = [-1] * (m + 1)
         self.staged: list[tuple[ToolInfo, int]] = []  # (tool, slot), first staged first
         self.pass_target: int | None = None
+        self._tool_bodies = np.array([t.body for t in layout.tools], dtype=int)
         self.log: list[str] = []
 
     # -- indices ---------------------------------------------------------------------------------
@@ -208,8 +209,10 @@ class WarehouseTeam:
     # -- physical state ------------------------------------------------------------------------
 
     def tools_in(self, bot: MobileBase) -> list[ToolInfo]:
-        d = self.sim.data
-        return [t for t in self.layout.tools if bot.in_basket(d.xpos[t.body])]
+        """Tools lying in a robot's basket (not the one still in the gripper)."""
+        inside = bot.in_basket_many(self.sim.data.xpos[self._tool_bodies])
+        held = self.manip.held
+        return [t for t, yes in zip(self.layout.tools, inside) if yes and t is not held]
 
     def basket_counts(self, i: int) -> list[int]:
         out = [0] * self.n_types

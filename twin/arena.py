@@ -24,6 +24,7 @@ macro-actions read.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 from dataclasses import dataclass
@@ -215,10 +216,19 @@ def compose(
     scenario: str | Scenario | Path,
     mobile: str | None = None,
     arm: str | None = None,
+    **overrides,
 ) -> tuple[mjcf.RootElement, dict]:
-    """The scene as a ``dm_control.mjcf`` model, and the facts needed to bind it."""
+    """The scene as a ``dm_control.mjcf`` model, and the facts needed to bind it.
+
+    ``overrides`` replace fields of the ``[physics]`` table (e.g. ``timestep=0.002``).
+    """
     s = _scenario(scenario)
     cfg = physics_config(s)
+    if overrides:
+        unknown = set(overrides) - set(PhysicsConfig.__dataclass_fields__)
+        if unknown:
+            raise ScenarioFileError(f"{s.path}: no [physics] field(s) {sorted(unknown)} to override")
+        cfg = dataclasses.replace(cfg, **overrides)
     facts = _facts(s)
     mobile_spec = robots.get(mobile or cfg.mobile, kind="mobile")
     arm_spec = robots.get(arm or cfg.arm, kind="arm")
@@ -366,6 +376,26 @@ class Arena:
         d.time = 0.0
         self.sim.ticks = 0
 
+    def move_tool(self, tool: ToolInfo, x: float, y: float, z: float, yaw: float = 0.0) -> None:
+        """Put a tool somewhere without contact forces (the scripted human's hand; log it)."""
+        m, d = self.model, self.data
+        adr = m.jnt_qposadr[tool.joint]
+        d.qpos[adr : adr + 7] = [x, y, z, *_quat_z(yaw)]
+        dadr = m.jnt_dofadr[tool.joint]
+        d.qvel[dadr : dadr + 6] = 0.0
+        mujoco.mj_forward(m, d)  # also wakes the tool if it slept
+
+    def restock(self, tool: ToolInfo) -> None:
+        """Put a tool back on top of its supply stack (e.g. after a human used it)."""
+        x, y, yaw = self.layout.supply[tool.type]
+        d = self.data
+        top = self.layout.table_z
+        for t in self.layout.tools:
+            p = d.xpos[t.body]
+            if t is not tool and t.type == tool.type and math.hypot(p[0] - x, p[1] - y) < 0.06:
+                top = max(top, p[2] + t.height + 0.001)
+        self.move_tool(tool, x, y, top + 0.0005, yaw)
+
     def welds(self) -> dict[int, int]:
         """Tool body id -> the (inactive) weld equality that may assist its grasp."""
         m = self.model
@@ -401,9 +431,13 @@ def build(
     mobile: str | None = None,
     arm: str | None = None,
     reset: bool = True,
+    **overrides,
 ) -> Arena:
-    """Compose, compile and bind a warehouse arena (robots chosen by registry name)."""
-    root, info = compose(scenario, mobile, arm)
+    """Compose, compile and bind a warehouse arena (robots chosen by registry name).
+
+    ``overrides`` replace fields of the scenario's ``[physics]`` table for this arena.
+    """
+    root, info = compose(scenario, mobile, arm, **overrides)
     s, cfg, facts = info["scenario"], info["config"], info["facts"]
     xml = root.to_xml_string()
     try:
@@ -489,8 +523,8 @@ def _base_radius(model, arm: Arm) -> float:
     return out or 0.3
 
 
-def robot_scene(name: str, pose: tuple[float, float, float] = (0.0, 0.0, 0.0), control_period: float = 0.04,
-                timestep: float = 0.004):
+def robot_scene(name: str, pose: tuple[float, float, float] = (0.0, 0.0, 0.0), control_period: float = 0.08,
+                timestep: float = 0.008):
     """One registered robot alone on the arena's floor: (model, data, handle, sim).
 
     Mobile robots get a free joint; arms stand at ``pose`` and start at home.

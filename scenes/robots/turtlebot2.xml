@@ -4,7 +4,9 @@
   track (wheel separation) 0.23 m, maximum speed 0.7 m/s, base mass 2.35 kg.
 
   Differential drive: two hinge wheels with velocity actuators (gear-motor torque
-  limit 1.2 N m), two frictionless casters (condim 1) front and back.  The root
+  limit 1.2 N m), two frictionless casters (condim 1) front and back.  The wheels'
+  collision geoms are spheres of the wheel radius: a point contact, as a tyre's, and
+  cheaper than a cylinder's rim contacts.  The root
   body has no joint: the scene composer attaches the robot with a free joint.
 
   The basket on the top plate carries tools physically; the site "basket" marks
@@ -22,7 +24,7 @@
         <geom contype="0" conaffinity="0" group="1"/>
       </default>
       <default class="tb2_wheel">
-        <geom type="cylinder" size="0.035 0.0105" quat="0.7071068 0.7071068 0 0" mass="0.1" contype="5"
+        <geom type="sphere" size="0.035" mass="0.1" contype="5"
               friction="1.2 0.005 0.0001" rgba="0.1 0.1 0.1 1"/>
         <joint type="hinge" axis="0 1 0" damping="0.01" armature="0.002"/>
       </default>

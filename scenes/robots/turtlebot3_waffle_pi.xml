@@ -7,6 +7,7 @@
 
   Departure: a tray basket on four posts (0.3 kg) raises the hand-over height to
   0.32 m so that the same Fetch hand-over works as for the TurtleBot 2.
+  Wheels collide as spheres of the wheel radius (a point contact).
   The root body has no joint: the scene composer attaches it with a free joint.
 -->
 <mujoco model="turtlebot3_waffle_pi">
@@ -20,7 +21,7 @@
         <geom contype="0" conaffinity="0" group="1"/>
       </default>
       <default class="tb3_wheel">
-        <geom type="cylinder" size="0.033 0.009" quat="0.7071068 0.7071068 0 0" mass="0.03" contype="5"
+        <geom type="sphere" size="0.033" mass="0.03" contype="5"
               friction="1.2 0.005 0.0001" rgba="0.1 0.1 0.1 1"/>
         <joint type="hinge" axis="0 1 0" damping="0.005" armature="0.001"/>
       </default>

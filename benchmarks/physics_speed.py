@@ -1,0 +1,147 @@
+"""Physics twin speed: simulated seconds per wall second per warehouse arena, every robot busy.
+
+Usage: python benchmarks/physics_speed.py [--seconds S] [--only SUBSTRING] [--mobile NAME] [--arm NAME]
+
+Every robot runs a controller all the time (a scripted team: the Fetch searches tools and passes
+them to TurtleBots waiting at the table; each TurtleBot cycles Go-Tool, Go-W(i), Go-TR, and the
+human takes the tool, which goes back to its stack).  One thread.  Reported per arena:
+
+* ``x real``: simulated seconds per wall second (target >= 100, issue 4);
+* ``physics``: the share of wall time spent in ``mj_step`` (the raw physics of the same scene);
+* ``controllers``: the rest — IK, planning, tracking, macro-action logic (target <= 30 %);
+* the raw physics alone in x real time, and the controllers' cost per control tick.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import platform
+import sys
+import time
+from pathlib import Path
+
+import mujoco
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from controllers.protocol import Status  # noqa: E402
+from twin import arena  # noqa: E402
+
+ARENAS = ["warehouse-single", "warehouse-a", "warehouse-b", "warehouse-c", "warehouse-d", "warehouse-e"]
+
+
+class BusyTeam:
+    """A scripted team that keeps every robot busy."""
+
+    def __init__(self, a: arena.Arena, seed: int = 0) -> None:
+        self.a = a
+        self.team = a.team(seed=seed)
+        self.next_type = 0
+        self.delivered = 0
+
+    def decide(self) -> None:
+        t = self.team
+        go_tool, go_tr = t.n_humans + 1, t.n_humans
+        for i in range(t.n_bots):
+            if t.status(i) is Status.RUNNING:
+                continue
+            last = t.actions[i]
+            if last == go_tool:
+                action = i % t.n_humans if t.tools_in(t.bots[i]) else go_tool
+            elif 0 <= last < t.n_humans:
+                for tool in t.tools_in(t.bots[i]):  # the human takes the tools; they go back to their stack
+                    self.a.restock(tool)
+                    self.delivered += 1
+                action = go_tr
+            else:
+                action = go_tool
+            t.start(i, action)
+        f = t.fetch
+        if t.status(f) is not Status.RUNNING:
+            waiting = [i for i in range(t.n_bots) if t.go_tools[i].status is Status.RUNNING and t.go_tools[i].waiting]
+            if t.staged and waiting:
+                t.start(f, 1 + waiting[0])
+            elif len(t.staged) < len(self.a.layout.staging_slots):
+                j = self.next_type
+                self.next_type = (self.next_type + 1) % t.n_types
+                t.start(f, 1 + t.n_bots + j)
+            else:
+                t.start(f, 0)
+
+    def tick(self) -> None:
+        self.decide()
+        self.team.tick()
+
+
+def measure(scenario: str, seconds: float, mobile: str | None, arm: str | None, **overrides) -> dict:
+    a = arena.build(scenario, mobile=mobile, arm=arm, **overrides)
+    busy = BusyTeam(a)
+    sim = a.sim
+    m, d = a.model, a.data
+    physics = 0.0
+    step = mujoco.mj_step
+    n_sub = sim.substeps
+
+    def advance(ticks: int = 1) -> None:
+        nonlocal physics
+        t0 = time.perf_counter()
+        for _ in range(ticks):
+            step(m, d, n_sub)
+        physics += time.perf_counter() - t0
+        sim.ticks += ticks
+
+    sim.advance = advance
+    ticks = max(1, round(seconds / sim.control_dt))
+    for _ in range(10):  # warm-up
+        busy.tick()
+    physics = 0.0
+    t0 = time.perf_counter()
+    c0 = time.process_time()
+    for _ in range(ticks):
+        busy.tick()
+    wall = time.perf_counter() - t0
+    cpu = time.process_time() - c0
+    simulated = ticks * sim.control_dt
+    team = busy.team
+    return {
+        "scenario": scenario,
+        "x_real": simulated / wall,
+        "x_real_cpu": simulated / cpu,
+        "physics_share": physics / wall,
+        "raw_x_real": simulated / physics,
+        "controller_us_per_tick": (wall - physics) / ticks * 1e6,
+        "ik_steps": team.manip.ik_steps,
+        "plans": sum(n.planner.plans for n in team.navs),
+        "delivered": busy.delivered,
+        "staged_ever": len([x for x in team.log if x.startswith("staged")]),
+        "passed": len([x for x in team.log if x.startswith("passed")]),
+    }
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--seconds", type=float, default=60.0, help="simulated seconds per arena")
+    p.add_argument("--only", default="")
+    p.add_argument("--mobile", default=None)
+    p.add_argument("--arm", default=None)
+    p.add_argument("--timestep", type=float, default=None, help="override [physics] timestep")
+    p.add_argument("--control-period", type=float, default=None, help="override [physics] control_period")
+    args = p.parse_args()
+    overrides = {k: v for k, v in (("timestep", args.timestep), ("control_period", args.control_period)) if v}
+    print(f"# physics twin speed — {platform.processor() or platform.machine()}, python {platform.python_version()}, "
+          f"mujoco {mujoco.__version__}, {args.seconds:.0f} s simulated per arena, one thread")
+    print("| arena | x real time | physics share | controllers share | raw physics x real | controllers µs/tick | passes | deliveries |")
+    print("|---|---|---|---|---|---|---|---|")
+    for s in ARENAS:
+        if args.only not in s:
+            continue
+        r = measure(s, args.seconds, args.mobile, args.arm, **overrides)
+        flag = "" if r["x_real"] >= 100 and r["physics_share"] >= 0.7 else " (below target)"
+        print(f"| {s} | {r['x_real']:.0f}{flag} | {100 * r['physics_share']:.0f} % | {100 * (1 - r['physics_share']):.0f} % "
+              f"| {r['raw_x_real']:.0f} | {r['controller_us_per_tick']:.0f} | {r['passed']} | {r['delivered']} |", flush=True)
+    print("\nTargets (issue 4): >= 100x real time; controllers <= 30 % of wall time.")
+
+
+if __name__ == "__main__":
+    main()
