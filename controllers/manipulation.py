@@ -199,12 +199,13 @@ class ArmIK:
         self.posture.set_target(q0)
         vel = {j_prefixed: v for j_prefixed, v in zip([self.prefix + j for j in arm.joint_names], arm.params.max_velocity)}
         self.limits = [mink.ConfigurationLimit(m), mink.VelocityLimit(m, vel)]
+        self.collision_limit = None
+        self.obstacle_top = max((float(pos[2] + half[2]) for pos, half in obstacles), default=-np.inf)
         if obstacle_names and arm.clearance_geoms:
             pairs = [([self.prefix + g for g in arm.clearance_geoms], obstacle_names)]
-            self.limits.append(
-                mink.CollisionAvoidanceLimit(m, pairs, minimum_distance_from_collisions=0.01,
-                                             collision_detection_distance=collision_distance)
-            )
+            self.collision_limit = mink.CollisionAvoidanceLimit(
+                m, pairs, minimum_distance_from_collisions=0.01, collision_detection_distance=collision_distance)
+        self.collision_zone = 0.3  # m above the obstacles' top: below it the collision limit is active
         self.config.update(q0)
 
     def reset(self, q_arm: np.ndarray) -> None:
@@ -226,7 +227,12 @@ class ArmIK:
 
     def step(self, dt: float) -> np.ndarray:
         """One IK step of length dt toward the current target; returns the new arm joint positions."""
-        v = self.mink.solve_ik(self.config, [self.frame_task, self.posture], dt, "daqp", damping=1e-3, limits=self.limits)
+        limits = self.limits
+        if self.collision_limit is not None:
+            target_z = self.frame_task.transform_target_to_world.translation()[2]
+            if min(self.ee()[0][2], target_z) < self.obstacle_top + self.collision_zone:
+                limits = limits + [self.collision_limit]  # only near the table: far above it no pair is close
+        v = self.mink.solve_ik(self.config, [self.frame_task, self.posture], dt, "daqp", damping=1e-3, limits=limits)
         self.config.integrate_inplace(v, dt)
         return self.q
 
