@@ -192,3 +192,22 @@ def lengths_mask(lengths: Sequence[int], longest: int | None = None) -> torch.Te
     lengths_t = torch.as_tensor(np.asarray(lengths, dtype=np.int64))
     longest = int(lengths_t.max()) if longest is None else longest
     return torch.arange(longest)[None, :] < lengths_t[:, None]
+
+
+def episode_state(episode: Episode) -> dict:
+    """An episode as tensors and plain values (what a checkpoint can hold and read back safely)."""
+    out = {}
+    for name, value in episode.__dict__.items():
+        if name == "obs":
+            out[name] = [torch.from_numpy(o) for o in value]
+        elif isinstance(value, np.ndarray):
+            out[name] = torch.from_numpy(value)
+        else:
+            out[name] = value
+    return out
+
+
+def episode_from_state(state: dict) -> Episode:
+    fields = {k: ([o.numpy() for o in v] if k == "obs" else v.numpy() if isinstance(v, torch.Tensor) else v)
+              for k, v in state.items()}
+    return Episode(**fields)

@@ -14,6 +14,8 @@ LEARNERS: dict[str, str] = {
     "mac_cac": "learners.mac_cac:MacCAC",
     "naive_mac_iacc": "learners.naive_mac_iacc:NaiveMacIACC",
     "mac_iaicc": "learners.mac_iaicc:MacIAICC",
+    "mac_dec_q": "learners.mac_dec_q:MacDecQ",
+    "mac_cen_q": "learners.mac_cen_q:MacCenQ",
 }
 
 

@@ -8,10 +8,11 @@ import twin
 from learners.actors import CentralizedController, DecentralizedController, conditional_mask, softmax_head
 from learners.buffers import EpisodeRecorder, joint_observations, mac_certs, mac_iaicc, mac_jerts
 from learners.exploration import LinearSchedule, epsilon_soft_log_probs, epsilon_soft_probs, sample
+from learners.mac_cen_q import next_point_masks
 from learners.networks import RecurrentNet
 from learners.runner import run_episodes
 from learners.targets import lambda_returns, n_step_returns
-from twin.core import RUNNING, SUCCEEDED, Domain
+from twin.core import SUCCEEDED, Domain
 from twin.env import MacroParallelEnv
 
 
@@ -143,6 +144,15 @@ def test_the_conditional_argmax_keeps_running_macro_actions_fixed():
     assert np.flatnonzero(mask[0]).tolist() == [2, 6, 10]          # (any, 2)
     assert np.flatnonzero(mask[1]).tolist() == [1 * 4 + 3]          # (1, 3)
     assert mask[2].all()
+
+
+def test_mac_cen_q_targets_keep_the_still_running_macro_actions():
+    ep, _ = hand_worked_episode()
+    masks = next_point_masks(ep, mac_jerts(ep), (3, 3))
+    # after joint transition 0 agent a is still running macro 1; after transition 1, b runs macro 2
+    assert np.flatnonzero(masks[0]).tolist() == [3, 4, 5]
+    assert np.flatnonzero(masks[1]).tolist() == [2, 5, 8]
+    assert masks[2].all()                       # the episode's end: nobody is busy
 
 
 def test_epsilon_soft_policy_and_schedule():

@@ -37,7 +37,7 @@ def assert_same_state(a, b, where=""):
         assert a == b, where
 
 
-@pytest.mark.parametrize("learner", ["mac_iaicc", "mac_cac"])
+@pytest.mark.parametrize("learner", ["mac_iaicc", "mac_cen_q"])
 def test_resume_continues_bit_for_bit(learner, tmp_path):
     whole, pieces = tmp_path / "whole", tmp_path / "pieces"
     train(quick_setup(learner), whole, progress=False)

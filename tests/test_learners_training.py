@@ -1,4 +1,4 @@
-"""Every actor-critic learner learns: a few hundred episodes beat random play by a clear margin."""
+"""Every learner learns: a few hundred episodes beat random play by a clear margin."""
 
 import numpy as np
 import pytest
@@ -9,7 +9,7 @@ from learners.runner import TrainSetup, train
 from twin.policies import RandomPolicy
 from twin.rollout import run_episode
 
-LEARNERS = ["mac_iac", "mac_cac", "naive_mac_iacc", "mac_iaicc"]
+LEARNERS = ["mac_iac", "mac_cac", "naive_mac_iacc", "mac_iaicc", "mac_dec_q", "mac_cen_q"]
 
 
 @pytest.fixture(scope="module")
@@ -27,7 +27,7 @@ def random_play():
 @pytest.mark.parametrize("learner", LEARNERS)
 def test_learner_beats_random_play(learner, random_play, tmp_path):
     quick = preset(learner, "quick")
-    run, config = build_configs(learner, {**quick.hyperparameters, "eval_every": 200})
+    run, config = build_configs(learner, {**quick.hyperparameters, "eval_every": quick.hyperparameters["episodes"] // 2})
     setup = TrainSetup(quick.scenario, quick.scenario_options, learner, run, config, seed=0)
     result = train(setup, tmp_path, progress=False)
     random_mean, random_best = random_play

@@ -1,0 +1,68 @@
+"""Mac-Cen-Q: macro-action-based centralized Q-learning, Cen-DDRQN with Mac-JERTs (thesis Ch. 3).
+
+One recurrent ``Q_phi(h, m)`` over the joint macro-observation history and the
+joint macro-action, trained on Mac-JERTs (a joint macro-action ends when any
+agent's does) with double-DQN targets.  With *conditional target prediction*
+(the default) the argmax at ``h'`` keeps the agents whose macro-actions are
+still running on those macro-actions, as they will be:
+
+    y = r^c + gamma^tau Q_{phi^-}(h', argmax_m' Q_phi(h', m' | m^undone))
+
+``conditional = false`` gives the unconditional variant (argmax over all
+joint macro-actions).  Acting is ε-greedy over the joint macro-actions
+consistent with the busy agents.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import torch
+
+from learners.actor_critic import TransitionBatch
+from learners.actors import CentralizedController, conditional_mask, greedy_head
+from learners.base import EnvSpec
+from learners.buffers import Episode, joint_observations, mac_jerts, pad
+from learners.networks import RecurrentNet
+from learners.value_based import QConfig, ValueBasedLearner, Window, double_q_loss, within
+
+
+@dataclass
+class CenQConfig(QConfig):
+    hysteresis_start: float = 1.0          # the reference trains Cen-Q without hysteresis
+    hysteresis_end: float = 1.0
+    gru: int = 64                          # centralized networks are wider (thesis architecture table)
+    mlp: list[int] = field(default_factory=lambda: [32, 32])
+    conditional: bool = True               # conditional target prediction
+
+
+def next_point_masks(episode: Episode, transitions, n_actions) -> torch.Tensor:
+    """For joint transition k: the joint actions possible at k+1 with the still-busy agents' macros kept."""
+    k = transitions.start
+    return torch.from_numpy(conditional_mask(episode.ready[k + 1], episode.macro[k], n_actions))
+
+
+class MacCenQ(ValueBasedLearner):
+    name = "mac_cen_q"
+    Config = CenQConfig
+
+    def __init__(self, spec: EnvSpec, config: CenQConfig) -> None:
+        self.spec, self.config = spec, config
+        super().__init__()
+        n_in, n_joint = sum(spec.obs_sizes), math.prod(spec.n_actions)
+        self.q_net = self._q_net("q", RecurrentNet(n_in, n_joint, config.mlp, config.gru),
+                                 RecurrentNet(n_in, n_joint, config.mlp, config.gru))
+        self.controller = CentralizedController(self.q_net, spec.n_actions, greedy_head)
+
+    def train_step(self, episodes: list[Episode], windows: list[Window], beta: float) -> dict[str, float]:
+        # Mac-JERTs inside each window: joint points first … last + 1 feed the history
+        transitions = [within(mac_jerts(ep), w, ep) for ep, w in zip(episodes, windows)]
+        batch = TransitionBatch.of(transitions, self.spec.gamma, self.spec.n_actions)
+        h = pad([joint_observations(ep)[w.first: w.last + 2] for ep, w in zip(episodes, windows)])
+        allowed = None
+        if self.config.conditional:
+            allowed = pad([next_point_masks(ep, t, self.spec.n_actions).numpy() for ep, t in zip(episodes, transitions)],
+                          value=True, dtype=torch.bool)
+        q_target_next = self.modules["q_target"](h)[:, 1:].detach()
+        return {"q_loss": self._optimize("q", double_q_loss(self.q_net(h), q_target_next, batch, allowed, beta))}

@@ -1,0 +1,51 @@
+"""Mac-Dec-Q: macro-action-based decentralized Q-learning, Dec-HDDRQN with Mac-CERTs (thesis Ch. 3).
+
+Each agent ``i`` learns its own recurrent ``Q_{theta_i}(h_i, m_i)`` over its own
+macro-observation history from its own Mac-CERTs — transitions between its
+consecutive decision points, with its cumulative reward ``r^c_i`` and duration
+``tau_i`` — using hysteretic double-DQN targets:
+
+    y_i = r^c_i + gamma^tau_i Q_{theta_i^-}(h_i', argmax_m' Q_{theta_i}(h_i', m'))
+    L_i = mean( max(beta * delta, delta)^2 ),   delta = y_i - Q_{theta_i}(h_i, m_i)
+
+Agents act ε-greedily on their own Q-values.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from learners.actor_critic import TransitionBatch
+from learners.actors import DecentralizedController, greedy_head
+from learners.base import EnvSpec
+from learners.buffers import Episode, mac_certs, pad
+from learners.networks import RecurrentNet
+from learners.value_based import QConfig, ValueBasedLearner, Window, double_q_loss, within
+
+
+class MacDecQ(ValueBasedLearner):
+    name = "mac_dec_q"
+    Config = QConfig
+
+    def __init__(self, spec: EnvSpec, config: QConfig) -> None:
+        self.spec, self.config = spec, config
+        super().__init__()
+        self.q_nets = [
+            self._q_net(f"q_{i}", RecurrentNet(n_obs, n_act, config.mlp, config.gru),
+                        RecurrentNet(n_obs, n_act, config.mlp, config.gru))
+            for i, (n_obs, n_act) in enumerate(zip(spec.obs_sizes, spec.n_actions))
+        ]
+        self.controller = DecentralizedController(self.q_nets, greedy_head)
+
+    def train_step(self, episodes: list[Episode], windows: list[Window], beta: float) -> dict[str, float]:
+        stats = {}
+        for i, q_net in enumerate(self.q_nets):
+            # agent i's Mac-CERTs inside each sampled window; its history starts at the window
+            transitions = [within(mac_certs(ep, i), w, ep) for ep, w in zip(episodes, windows)]
+            batch = TransitionBatch.of(transitions, self.spec.gamma)
+            points = [np.append(t.start, t.end[-1:]) for t in transitions]
+            h = pad([ep.obs[i][p] for ep, p in zip(episodes, points)])
+            q_target_next = self.modules[f"q_{i}_target"](h)[:, 1:].detach()
+            loss = double_q_loss(q_net(h), q_target_next, batch, None, beta)
+            stats[f"q_loss_{i}"] = self._optimize(f"q_{i}", loss)
+        return stats

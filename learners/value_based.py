@@ -1,0 +1,215 @@
+"""What the macro-action Q-learners share (thesis Ch. 3–4): replay, sampled windows, double-Q targets.
+
+Finished episodes go into a replay buffer (bounded in episodes and/or ticks).
+Every ``train_every_ticks`` collected ticks ("Train freq (step)") the learner
+samples ``batch_size`` episodes and, from each, either the whole episode or a
+window of ``trace_ticks`` ticks ("Trace length") whose histories start fresh
+at the window, squeezes them (Mac-CERTs or Mac-JERTs) and takes one step on
+the double-DQN loss
+
+    y = r^c + gamma^tau Q^-(h', argmax_m' Q(h', m'))    (0 after the terminal state)
+    L = mean( max(beta * delta, delta)^2 ),  delta = y - Q(h, m)
+
+where ``beta`` < 1 is the hysteretic learning rate for negative TD errors
+(Dec-HDDRQN; ``beta`` = 1 is plain double DQN).  Target networks are copied
+every ``target_update_every_ticks`` ticks.  Training happens between batches
+of episodes rather than between ticks (the reference interleaves it with
+acting), with the same number of gradient steps per collected tick.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+
+from learners.buffers import Episode, Transitions, episode_from_state, episode_state
+from learners.exploration import LinearSchedule
+from learners.targets import crossed, hard_update
+
+
+@dataclass
+class QConfig:
+    """Hyper-parameters of the Q-learners (names follow the thesis's appendix tables)."""
+
+    lr: float = 1e-3
+    batch_size: int = 32
+    replay_episodes: int = 1000            # "Replay-buffer size (episode)"; 0 = unbounded
+    replay_ticks: int = 0                  # "Replay-buffer size (step)"; 0 = unbounded
+    trace_ticks: int = 0                   # "Trace length (step)"; 0 = whole episodes
+    train_every_ticks: int = 10            # "Train freq (step)"
+    target_update_every_ticks: int = 5000  # "Target-net update freq (step)"
+    start_train_episodes: int = 2
+    hysteresis_start: float = 0.2          # beta for negative TD errors, linearly moving to ...
+    hysteresis_end: float = 0.4
+    hysteresis_decay_episodes: int = 4000
+    grad_clip_norm: float = 0.0
+    mlp: list[int] = field(default_factory=lambda: [32, 32])
+    gru: int = 32
+
+
+class EpisodeReplay:
+    """The most recent episodes, within an episode and a tick budget."""
+
+    def __init__(self, max_episodes: int, max_ticks: int) -> None:
+        self.max_episodes, self.max_ticks = max_episodes, max_ticks
+        self.episodes: deque[Episode] = deque()
+        self.ticks = 0
+
+    def __len__(self) -> int:
+        return len(self.episodes)
+
+    def add(self, episode: Episode) -> None:
+        self.episodes.append(episode)
+        self.ticks += int(episode.tick[-1])
+        while len(self.episodes) > 1 and (
+                (self.max_episodes and len(self.episodes) > self.max_episodes)
+                or (self.max_ticks and self.ticks > self.max_ticks)):
+            self.ticks -= int(self.episodes.popleft().tick[-1])
+
+    def sample(self, n: int, rng: np.random.Generator) -> list[Episode]:
+        return [self.episodes[i] for i in rng.integers(len(self.episodes), size=n)]
+
+    def state_dict(self) -> list[dict]:
+        return [episode_state(e) for e in self.episodes]
+
+    def load_state_dict(self, state: list[dict]) -> None:
+        self.episodes.clear()
+        self.ticks = 0
+        for s in state:
+            self.add(episode_from_state(s))
+
+
+@dataclass(frozen=True)
+class Window:
+    """Joint transitions ``first … last`` (decision-point indices) of one sampled episode."""
+
+    first: int
+    last: int
+
+
+def sample_window(episode: Episode, trace_ticks: int, rng: np.random.Generator) -> Window:
+    """The whole episode, or the joint transitions that begin within a random span of ``trace_ticks`` ticks."""
+    T = episode.length
+    if trace_ticks <= 0:
+        return Window(0, T - 1)
+    t0 = int(rng.integers(int(episode.tick[-1])))
+    starts = episode.tick[:-1]
+    inside = np.flatnonzero((starts >= t0) & (starts < t0 + trace_ticks))
+    if len(inside) == 0:  # t0 falls inside one long joint macro-action: take that one
+        k = int(np.searchsorted(starts, t0, side="right")) - 1
+        return Window(k, k)
+    return Window(int(inside[0]), int(inside[-1]))
+
+
+def within(transitions: Transitions, window: Window, episode: Episode) -> Transitions:
+    """The transitions that begin inside the window; ``terminal`` only if the episode's end is kept."""
+    keep = (transitions.start >= window.first) & (transitions.start <= window.last)
+    ends_episode = bool(keep.any()) and int(transitions.end[keep][-1]) == episode.length
+    return Transitions(
+        start=transitions.start[keep], end=transitions.end[keep], action=transitions.action[keep],
+        reward=transitions.reward[keep], duration=transitions.duration[keep],
+        start_tick=transitions.start_tick[keep], terminal=transitions.terminal and ends_episode,
+    )
+
+
+def double_q_loss(q: torch.Tensor, q_target_next: torch.Tensor, batch, allowed_next: torch.Tensor | None,
+                  beta: float) -> torch.Tensor:
+    """Hysteretic double-DQN loss over a padded batch.
+
+    ``q`` (B, L+1, A): the online network over the histories of each
+    transition's start and, last, the end of the final transition;
+    ``q_target_next`` (B, L, A): the target network at each transition's end.
+    ``allowed_next`` (B, L, A) restricts the argmax (conditional target).
+    """
+    q_taken = q[:, :-1].gather(-1, batch.action.unsqueeze(-1)).squeeze(-1)
+    with torch.no_grad():
+        online_next = q[:, 1:]
+        if allowed_next is not None:
+            online_next = online_next.masked_fill(~allowed_next, -torch.inf)
+        best = online_next.argmax(-1, keepdim=True)
+        target = batch.reward + batch.discount * q_target_next.gather(-1, best).squeeze(-1) * batch.not_done
+    delta = target - q_taken
+    delta = torch.maximum(beta * delta, delta)
+    return (delta ** 2 * batch.mask).sum() / batch.mask.sum().clamp(min=1.0)
+
+
+class ValueBasedLearner:
+    """Replay, schedules and bookkeeping shared by the Q-learners; subclasses implement ``train_step``."""
+
+    config: QConfig
+
+    def __init__(self) -> None:
+        self.modules: dict[str, nn.Module] = {}
+        self.optimizers: dict[str, torch.optim.Optimizer] = {}
+        self.targets: list[tuple[nn.Module, nn.Module]] = []
+        c = self.config
+        self.replay = EpisodeReplay(c.replay_episodes, c.replay_ticks)
+        self.rng = np.random.default_rng(int(torch.randint(2**31, (1,))))
+        self.hysteresis = LinearSchedule(c.hysteresis_start, c.hysteresis_end, c.hysteresis_decay_episodes)
+        self.counters = {"episodes": 0, "ticks": 0, "untrained_ticks": 0}
+
+    def _q_net(self, name: str, net: nn.Module, target: nn.Module, lr: float | None = None) -> nn.Module:
+        hard_update(target, net)
+        self.modules[name], self.modules[f"{name}_target"] = net, target
+        self.optimizers[name] = torch.optim.Adam(net.parameters(), lr=lr or self.config.lr)
+        self.targets.append((target, net))
+        return net
+
+    def _optimize(self, name: str, loss: torch.Tensor) -> float:
+        optimizer = self.optimizers[name]
+        optimizer.zero_grad()
+        loss.backward()
+        if self.config.grad_clip_norm > 0:
+            nn.utils.clip_grad_norm_(self.modules[name].parameters(), self.config.grad_clip_norm)
+        optimizer.step()
+        return loss.item()
+
+    def train_step(self, episodes: list[Episode], windows: list[Window], beta: float) -> dict[str, float]:
+        raise NotImplementedError
+
+    def update(self, episodes: list[Episode], epsilon: float) -> dict[str, float]:
+        c, n = self.config, self.counters
+        for ep in episodes:
+            self.replay.add(ep)
+        ticks = sum(int(ep.tick[-1]) for ep in episodes)
+        before = n["ticks"]
+        n["episodes"] += len(episodes)
+        n["ticks"] += ticks
+        stats: dict[str, float] = {}
+        if n["episodes"] >= c.start_train_episodes:
+            n["untrained_ticks"] += ticks
+            beta = self.hysteresis(n["episodes"])
+            while n["untrained_ticks"] >= c.train_every_ticks:
+                n["untrained_ticks"] -= c.train_every_ticks
+                sampled = self.replay.sample(c.batch_size, self.rng)
+                stats = self.train_step(sampled, [sample_window(e, c.trace_ticks, self.rng) for e in sampled], beta)
+        if crossed(before, n["ticks"], c.target_update_every_ticks):
+            for target, source in self.targets:
+                hard_update(target, source)
+        return stats
+
+    def after_episodes(self, before: int, after: int) -> None:
+        """Target networks follow ticks here (see ``update``)."""
+
+    def state_dict(self) -> dict[str, Any]:
+        return {
+            "modules": {k: m.state_dict() for k, m in self.modules.items()},
+            "optimizers": {k: o.state_dict() for k, o in self.optimizers.items()},
+            "counters": dict(self.counters),
+            "rng": self.rng.bit_generator.state,
+            "replay": self.replay.state_dict(),
+        }
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        for k, m in self.modules.items():
+            m.load_state_dict(state["modules"][k])
+        for k, o in self.optimizers.items():
+            o.load_state_dict(state["optimizers"][k])
+        self.counters = dict(state["counters"])
+        self.rng.bit_generator.state = state["rng"]
+        self.replay.load_state_dict(state["replay"])
