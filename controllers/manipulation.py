@@ -271,7 +271,7 @@ class Place:
     x: float
     y: float
     z: float
-    yaw: Callable[[float], float] | float | None = None  # EE yaw, or f(relative tool yaw) -> EE yaw
+    yaw: Callable[[float], object] | float | None = None  # EE yaw, or f(relative tool yaw) -> EE yaw(s) to choose from
 
 
 @dataclass(frozen=True)
@@ -512,7 +512,7 @@ class Manipulator(Controller):
             seg["touch"] += 1
         else:
             seg["touch"] = 0
-        if seg["touch"] >= 3 and float(fingers.max()) < 0.02:
+        if seg["touch"] >= 3 and float(fingers.max()) < 0.05:
             self.segment = None
             self.held = tool
             self._attach(tool)
@@ -573,14 +573,22 @@ class Manipulator(Controller):
         # the tool in the hand: its origin and yaw relative to the end effector
         rel = r_ee.T @ (t_pos - p_ee)
         rel_yaw = wrap(math.atan2(t_rot[1, 0], t_rot[0, 0]) - ee_yaw(r_ee))
+        now = ee_yaw(r_ee)
         if place.yaw is None:
-            yaw = ee_yaw(r_ee)
+            options = [now]
         elif callable(place.yaw):
-            yaw = place.yaw(rel_yaw)
+            options = list(np.atleast_1d(place.yaw(rel_yaw)))
         else:  # a yaw or its opposite: the gripper closes the same way
-            yaw = closest_yaw([float(place.yaw), float(place.yaw) + math.pi], ee_yaw(r_ee))
-        rot = top_down(yaw)
+            options = [float(place.yaw), float(place.yaw) + math.pi]
         target_tool = np.array([place.x, place.y, place.z + 0.005])
+        base, _ = self.arm.base_pose()
+
+        def cost(y: float) -> float:  # prefer the end-effector target nearest the base (reach), then little turning
+            t = target_tool - top_down(y) @ rel
+            return round(float(np.hypot(*(t[:2] - base[:2]))), 2) + 0.01 * abs(wrap(y - now))
+
+        yaw = min(options, key=cost)
+        rot = top_down(yaw)
         ee_target = target_tool - rot @ rel
         above = ee_target + np.array([0.0, 0.0, self.approach])
         carry = np.array([ee_target[0], ee_target[1], max(goal.carry_height, above[2])])

@@ -58,7 +58,7 @@ import math  # noqa: E402
 import numpy as np  # noqa: E402
 
 from controllers.handles import Arm, MobileBase  # noqa: E402
-from controllers.manipulation import Manipulator, PickPlace, Place, closest_yaw, ee_yaw  # noqa: E402
+from controllers.manipulation import Manipulator, PickPlace, Place  # noqa: E402
 from controllers.navigation import Navigator  # noqa: E402
 from controllers.protocol import Controller, Sim, Status  # noqa: E402
 
@@ -340,11 +340,9 @@ class WarehouseTeam:
             if math.dist(pos[:2], lay.table_spots[i]) > 0.4:  # no robot there: aim at the hand-over spot
                 pos = np.array([*lay.table_spots[i], basket_z])
             byaw = math.atan2(rot[1, 0], rot[0, 0])
-            _, r_now = self.arm.ee_pose()
 
-            def yaw(rel: float) -> float:  # align the tool with the basket walls
-                opts = [byaw + k * math.pi / 2 - rel for k in range(4)]
-                return closest_yaw(opts, ee_yaw(r_now))
+            def yaw(rel: float) -> list[float]:  # the tool aligned with the basket walls, any of four ways
+                return [byaw + k * math.pi / 2 - rel for k in range(4)]
 
             return Place(float(pos[0]), float(pos[1]), float(pos[2]) + 0.004, yaw=yaw)
 

@@ -36,7 +36,7 @@
       </default>
       <default class="fetch_pad">
         <geom type="box" size="0.018 0.007 0.015" rgba="0.2 0.2 0.2 1" condim="4"
-              friction="1.2 0.02 0.0001" solimp="0.95 0.99 0.001"/>
+              friction="1.2 0.02 0.0001" solref="0.016 1.5" solimp="0.95 0.99 0.001"/>
       </default>
     </default>
   </default>

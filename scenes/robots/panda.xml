@@ -24,7 +24,7 @@
         <geom contype="0" conaffinity="0" group="1"/>
       </default>
       <default class="panda_pad">
-        <geom type="box" size="0.009 0.005 0.018" condim="4" friction="1.2 0.02 0.0001" solimp="0.95 0.99 0.001" rgba="0.1 0.1 0.1 1"/>
+        <geom type="box" size="0.009 0.005 0.018" condim="4" friction="1.2 0.02 0.0001" solref="0.016 1.5" solimp="0.95 0.99 0.001" rgba="0.1 0.1 0.1 1"/>
       </default>
     </default>
   </default>
