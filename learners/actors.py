@@ -138,3 +138,30 @@ class CentralizedController:
         allowed = conditional_mask(ready, _busy_actions(decisions), self.n_actions)
         joint = _choose(scores, self.head, mode, epsilon, allowed, rng)
         return np.stack(np.unravel_index(joint, self.n_actions), axis=1).astype(np.int64)
+
+
+class SlotSplitController:
+    """Even environment slots act with one controller, odd slots with the other.
+
+    Parallel-MacDec-DDRQN's two environments: one explored centrally, one
+    decentrally.  Episodes remember their slot (``Episode.slot``), so the
+    learner knows which behaviour policy produced them.
+    """
+
+    def __init__(self, even: Controller, odd: Controller) -> None:
+        self.halves = (even, odd)
+
+    def initial_memory(self, slots: int) -> list:
+        return [half.initial_memory(slots) for half in self.halves]
+
+    def reset(self, memory, slot: int) -> None:
+        self.halves[slot % 2].reset(memory[slot % 2], slot)
+
+    def act(self, memory, slots, decisions, mode, epsilon, rng) -> np.ndarray:
+        actions = _busy_actions(decisions)
+        for parity, half in enumerate(self.halves):
+            rows = [r for r, s in enumerate(slots) if s % 2 == parity]
+            if rows:
+                actions[rows] = half.act(memory[parity], [slots[r] for r in rows], [decisions[r] for r in rows],
+                                         mode, epsilon, rng)
+        return actions

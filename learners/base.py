@@ -38,10 +38,15 @@ class EnvSpec:
 class Learner(Protocol):
     """A learning algorithm as the runner sees it.
 
-    ``controller`` chooses macro-actions at decision points; ``update`` learns
-    from a batch of finished episodes; ``after_episodes`` runs the schedules
-    counted in episodes (target networks).  ``state_dict`` holds everything
-    needed to continue bit for bit: networks, target networks, optimizers.
+    ``controller`` chooses macro-actions at decision points while training
+    (an optional ``policy`` is what evaluation runs, when that differs, e.g.
+    decentralized policies trained with centralized exploration); ``update``
+    learns from a batch of finished episodes; ``after_episodes`` runs the
+    schedules counted in episodes (target networks).  ``state_dict`` holds
+    everything needed to continue bit for bit: networks, target networks,
+    optimizers, and for off-policy learners the replay and its sampler.
+    An optional static ``check_run(run_config)`` rejects run settings the
+    learner cannot work with.
     """
 
     name: ClassVar[str]

@@ -50,6 +50,7 @@ class Episode:
     terminated: bool
     truncated: bool
     gamma: float
+    slot: int = 0                # the environment slot that ran it (which behaviour policy, for some learners)
 
     @property
     def length(self) -> int:
@@ -72,8 +73,8 @@ class Episode:
 class EpisodeRecorder:
     """Accumulates decision points into an :class:`Episode`."""
 
-    def __init__(self, first: Decision, gamma: float) -> None:
-        self.gamma = gamma
+    def __init__(self, first: Decision, gamma: float, slot: int = 0) -> None:
+        self.gamma, self.slot = gamma, slot
         self.decisions = [first]
         self.macros: list[tuple[int, ...]] = []
 
@@ -100,6 +101,7 @@ class EpisodeRecorder:
             terminated=bool(last.terminated),
             truncated=bool(last.truncated),
             gamma=self.gamma,
+            slot=self.slot,
         )
 
 

@@ -55,14 +55,26 @@ class MacCenQ(ValueBasedLearner):
                                  RecurrentNet(n_in, n_joint, config.mlp, config.gru))
         self.controller = CentralizedController(self.q_net, spec.n_actions, greedy_head)
 
-    def train_step(self, episodes: list[Episode], windows: list[Window], beta: float) -> dict[str, float]:
-        # Mac-JERTs inside each window: joint points first … last + 1 feed the history
-        transitions = [within(mac_jerts(ep), w, ep) for ep, w in zip(episodes, windows)]
-        batch = TransitionBatch.of(transitions, self.spec.gamma, self.spec.n_actions)
-        h = pad([joint_observations(ep)[w.first: w.last + 2] for ep, w in zip(episodes, windows)])
-        allowed = None
-        if self.config.conditional:
-            allowed = pad([next_point_masks(ep, t, self.spec.n_actions).numpy() for ep, t in zip(episodes, transitions)],
-                          value=True, dtype=torch.bool)
+    def train_step(self, beta: float) -> dict[str, float]:
+        episodes, windows = self.sample()
+        h, batch, allowed = centralized_batch(episodes, windows, self.spec, self.config.conditional)
         q_target_next = self.modules["q_target"](h)[:, 1:].detach()
         return {"q_loss": self._optimize("q", double_q_loss(self.q_net(h), q_target_next, batch, allowed, beta))}
+
+
+def centralized_batch(episodes: list[Episode], windows: list[Window], spec: EnvSpec, conditional: bool,
+                      stops: list[int] | None = None):
+    """Mac-JERTs inside each window, the joint histories they need, and the conditional next-action masks.
+
+    The joint history of a window runs over decision points ``first … stop``
+    (``stop`` defaults to ``last + 1``, the end of the window's last transition).
+    """
+    transitions = [within(mac_jerts(ep), w, ep) for ep, w in zip(episodes, windows)]
+    batch = TransitionBatch.of(transitions, spec.gamma, spec.n_actions)
+    stops = stops or [w.last + 1 for w in windows]
+    h = pad([joint_observations(ep)[w.first: stop + 1] for ep, w, stop in zip(episodes, windows, stops)])
+    allowed = None
+    if conditional:
+        allowed = pad([next_point_masks(ep, t, spec.n_actions).numpy() for ep, t in zip(episodes, transitions)],
+                      value=True, dtype=torch.bool)
+    return h, batch, allowed

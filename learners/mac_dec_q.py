@@ -18,9 +18,9 @@ import numpy as np
 from learners.actor_critic import TransitionBatch
 from learners.actors import DecentralizedController, greedy_head
 from learners.base import EnvSpec
-from learners.buffers import Episode, mac_certs, pad
+from learners.buffers import mac_certs, pad
 from learners.networks import RecurrentNet
-from learners.value_based import QConfig, ValueBasedLearner, Window, double_q_loss, within
+from learners.value_based import QConfig, ValueBasedLearner, double_q_loss, within
 
 
 class MacDecQ(ValueBasedLearner):
@@ -37,7 +37,8 @@ class MacDecQ(ValueBasedLearner):
         ]
         self.controller = DecentralizedController(self.q_nets, greedy_head)
 
-    def train_step(self, episodes: list[Episode], windows: list[Window], beta: float) -> dict[str, float]:
+    def train_step(self, beta: float) -> dict[str, float]:
+        episodes, windows = self.sample()
         stats = {}
         for i, q_net in enumerate(self.q_nets):
             # agent i's Mac-CERTs inside each sampled window; its history starts at the window

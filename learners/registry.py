@@ -16,6 +16,8 @@ LEARNERS: dict[str, str] = {
     "mac_iaicc": "learners.mac_iaicc:MacIAICC",
     "mac_dec_q": "learners.mac_dec_q:MacDecQ",
     "mac_cen_q": "learners.mac_cen_q:MacCenQ",
+    "macdec_ddrqn": "learners.macdec_ddrqn:MacDecDDRQN",
+    "parallel_macdec_ddrqn": "learners.parallel_macdec_ddrqn:ParallelMacDecDDRQN",
 }
 
 

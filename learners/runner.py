@@ -99,6 +99,9 @@ class TrainSetup:
     def __post_init__(self) -> None:
         if self.seed < 0:
             raise ValueError(f"the seed must be >= 0, got {self.seed}")
+        check = getattr(learner_class(self.learner), "check_run", None)
+        if check:
+            check(self.run)
 
     def make_env(self):
         return twin.make(self.scenario, fidelity=self.fidelity, **self.scenario_options)
@@ -166,7 +169,7 @@ def run_episodes(envs: Sequence, controller: Controller, seeds: Sequence[int], m
             return
         decision = envs[slot].reset_decision(seeds[k])
         controller.reset(memory, slot)
-        active[slot] = [k, EpisodeRecorder(decision, envs[slot].gamma), decision]
+        active[slot] = [k, EpisodeRecorder(decision, envs[slot].gamma, slot), decision]
 
     for slot in range(slots):
         start(slot)
@@ -189,6 +192,11 @@ def evaluate(envs: Sequence, controller: Controller, seeds: Sequence[int], mode:
              rng: np.random.Generator) -> EvalResult:
     episodes = run_episodes(envs, controller, seeds, mode, 0.0, rng)
     return EvalResult(mean(e.discounted_return for e in episodes), mean(e.ret for e in episodes), len(episodes))
+
+
+def policy_of(learner) -> Controller:
+    """What is evaluated: the learner's ``policy`` if it acts differently while training, else its controller."""
+    return getattr(learner, "policy", learner.controller)
 
 
 def _rng_states(rng: np.random.Generator) -> dict[str, Any]:
@@ -279,7 +287,7 @@ def train(setup: TrainSetup, out_dir: Path | str, resume: bool = False, progress
         return state["wall_time"] + time.perf_counter() - session_start
 
     def log_evaluation() -> None:
-        result = evaluate(eval_envs, learner.controller, eval_seeds, run.eval_mode, rng)
+        result = evaluate(eval_envs, policy_of(learner), eval_seeds, run.eval_mode, rng)
         pending = state["pending_returns"]
         row = {"episode": state["episodes"], "train_return": float(mean(pending)) if pending else float("nan"),
                "eval_return": result.discounted_return, "eval_return_undiscounted": result.ret,
@@ -381,5 +389,5 @@ def load_policy(path: Path | str, scenario: str | None = None, options: dict[str
             f"checkpoint {path} was trained on another scenario: {'; '.join(soft)} (--force evaluates anyway)")
     learner = cls(spec, config)
     learner.load_state_dict(payload["learner"])
-    return TrainedPolicy(snap["learner"], int(payload["runner"]["episodes"]), saved_scenario, learner.controller,
+    return TrainedPolicy(snap["learner"], int(payload["runner"]["episodes"]), saved_scenario, policy_of(learner),
                          make_env)

@@ -118,45 +118,60 @@ def within(transitions: Transitions, window: Window, episode: Episode) -> Transi
 
 
 def double_q_loss(q: torch.Tensor, q_target_next: torch.Tensor, batch, allowed_next: torch.Tensor | None,
-                  beta: float) -> torch.Tensor:
+                  beta: float, next_action: torch.Tensor | None = None) -> torch.Tensor:
     """Hysteretic double-DQN loss over a padded batch.
 
     ``q`` (B, L+1, A): the online network over the histories of each
     transition's start and, last, the end of the final transition;
     ``q_target_next`` (B, L, A): the target network at each transition's end.
-    ``allowed_next`` (B, L, A) restricts the argmax (conditional target).
+    The next macro-action is the online argmax at the end — restricted by
+    ``allowed_next`` (B, L, A) for conditional targets — unless ``next_action``
+    (B, L) gives it (MacDec-DDRQN lets the centralized Q choose it).
     """
     q_taken = q[:, :-1].gather(-1, batch.action.unsqueeze(-1)).squeeze(-1)
     with torch.no_grad():
-        online_next = q[:, 1:]
-        if allowed_next is not None:
-            online_next = online_next.masked_fill(~allowed_next, -torch.inf)
-        best = online_next.argmax(-1, keepdim=True)
-        target = batch.reward + batch.discount * q_target_next.gather(-1, best).squeeze(-1) * batch.not_done
+        if next_action is None:
+            online_next = q[:, 1:]
+            if allowed_next is not None:
+                online_next = online_next.masked_fill(~allowed_next, -torch.inf)
+            next_action = online_next.argmax(-1)
+        value_next = q_target_next.gather(-1, next_action.unsqueeze(-1)).squeeze(-1)
+        target = batch.reward + batch.discount * value_next * batch.not_done
     delta = target - q_taken
     delta = torch.maximum(beta * delta, delta)
     return (delta ** 2 * batch.mask).sum() / batch.mask.sum().clamp(min=1.0)
 
 
 class ValueBasedLearner:
-    """Replay, schedules and bookkeeping shared by the Q-learners; subclasses implement ``train_step``."""
+    """Replay, schedules and bookkeeping shared by the Q-learners; subclasses implement ``train_step``.
+
+    ``replays`` maps names to buffers (one, ``"main"``, unless a learner keeps
+    experience from different behaviour policies apart); ``store`` decides
+    where episodes go and ``training_ticks`` which ticks count for the
+    training and target-update cadence.
+    """
 
     config: QConfig
 
-    def __init__(self) -> None:
+    def __init__(self, replays: tuple[str, ...] = ("main",)) -> None:
         self.modules: dict[str, nn.Module] = {}
         self.optimizers: dict[str, torch.optim.Optimizer] = {}
         self.targets: list[tuple[nn.Module, nn.Module]] = []
         c = self.config
-        self.replay = EpisodeReplay(c.replay_episodes, c.replay_ticks)
+        self.replays = {name: EpisodeReplay(c.replay_episodes, c.replay_ticks) for name in replays}
         self.rng = np.random.default_rng(int(torch.randint(2**31, (1,))))
         self.hysteresis = LinearSchedule(c.hysteresis_start, c.hysteresis_end, c.hysteresis_decay_episodes)
         self.counters = {"episodes": 0, "ticks": 0, "untrained_ticks": 0}
 
-    def _q_net(self, name: str, net: nn.Module, target: nn.Module, lr: float | None = None) -> nn.Module:
+    @property
+    def policy(self):
+        """What evaluation runs: the learner's acting controller unless a subclass says otherwise."""
+        return self.controller
+
+    def _q_net(self, name: str, net: nn.Module, target: nn.Module) -> nn.Module:
         hard_update(target, net)
         self.modules[name], self.modules[f"{name}_target"] = net, target
-        self.optimizers[name] = torch.optim.Adam(net.parameters(), lr=lr or self.config.lr)
+        self.optimizers[name] = torch.optim.Adam(net.parameters(), lr=self.config.lr)
         self.targets.append((target, net))
         return net
 
@@ -169,25 +184,35 @@ class ValueBasedLearner:
         optimizer.step()
         return loss.item()
 
-    def train_step(self, episodes: list[Episode], windows: list[Window], beta: float) -> dict[str, float]:
+    def sample(self, replay: str = "main") -> tuple[list[Episode], list[Window]]:
+        """A mini-batch of episodes from a replay, each with the window it is trained on."""
+        episodes = self.replays[replay].sample(self.config.batch_size, self.rng)
+        return episodes, [sample_window(e, self.config.trace_ticks, self.rng) for e in episodes]
+
+    def store(self, episodes: list[Episode]) -> None:
+        for ep in episodes:
+            self.replays["main"].add(ep)
+
+    def training_ticks(self, episodes: list[Episode]) -> int:
+        return sum(int(ep.tick[-1]) for ep in episodes)
+
+    def train_step(self, beta: float) -> dict[str, float]:
         raise NotImplementedError
 
     def update(self, episodes: list[Episode], epsilon: float) -> dict[str, float]:
         c, n = self.config, self.counters
-        for ep in episodes:
-            self.replay.add(ep)
-        ticks = sum(int(ep.tick[-1]) for ep in episodes)
+        self.store(episodes)
+        ticks = self.training_ticks(episodes)
         before = n["ticks"]
         n["episodes"] += len(episodes)
         n["ticks"] += ticks
         stats: dict[str, float] = {}
-        if n["episodes"] >= c.start_train_episodes:
+        if n["episodes"] >= c.start_train_episodes and all(len(r) for r in self.replays.values()):
             n["untrained_ticks"] += ticks
             beta = self.hysteresis(n["episodes"])
             while n["untrained_ticks"] >= c.train_every_ticks:
                 n["untrained_ticks"] -= c.train_every_ticks
-                sampled = self.replay.sample(c.batch_size, self.rng)
-                stats = self.train_step(sampled, [sample_window(e, c.trace_ticks, self.rng) for e in sampled], beta)
+                stats = self.train_step(beta)
         if crossed(before, n["ticks"], c.target_update_every_ticks):
             for target, source in self.targets:
                 hard_update(target, source)
@@ -202,7 +227,7 @@ class ValueBasedLearner:
             "optimizers": {k: o.state_dict() for k, o in self.optimizers.items()},
             "counters": dict(self.counters),
             "rng": self.rng.bit_generator.state,
-            "replay": self.replay.state_dict(),
+            "replays": {k: r.state_dict() for k, r in self.replays.items()},
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
@@ -212,4 +237,5 @@ class ValueBasedLearner:
             o.load_state_dict(state["optimizers"][k])
         self.counters = dict(state["counters"])
         self.rng.bit_generator.state = state["rng"]
-        self.replay.load_state_dict(state["replay"])
+        for k, r in self.replays.items():
+            r.load_state_dict(state["replays"][k])

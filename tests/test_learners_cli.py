@@ -64,6 +64,14 @@ def test_bad_settings_are_named(capsys):
     assert code == 2 and "critic" in err
 
 
+def test_a_learner_rejects_run_settings_it_cannot_use(capsys):
+    code, _, err = run(capsys, "train", *TINY, "--learner", "parallel_macdec_ddrqn", "--envs", "1",
+                       "--set", "episodes_per_train=1")
+    assert code == 2 and "two environments" in err
+    code, _, err = run(capsys, "train", *TINY, "--learner", "macdec_ddrqn", "--set", "exploration=both")
+    assert code == 2 and "exploration" in err
+
+
 def test_an_existing_run_needs_resume(trained, capsys):
     code, _, err = run(capsys, "train", *TINY, "--learner", "mac_iaicc", "--out", trained)
     assert code == 2 and "--resume" in err

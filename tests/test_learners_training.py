@@ -9,7 +9,8 @@ from learners.runner import TrainSetup, train
 from twin.policies import RandomPolicy
 from twin.rollout import run_episode
 
-LEARNERS = ["mac_iac", "mac_cac", "naive_mac_iacc", "mac_iaicc", "mac_dec_q", "mac_cen_q"]
+LEARNERS = ["mac_iac", "mac_cac", "naive_mac_iacc", "mac_iaicc", "mac_dec_q", "mac_cen_q", "macdec_ddrqn",
+            "parallel_macdec_ddrqn"]
 
 
 @pytest.fixture(scope="module")
