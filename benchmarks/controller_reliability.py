@@ -53,6 +53,9 @@ def navigation_trials(a, rng, n, results, failures):
         team = a.team(seed=int(rng.integers(1 << 30)))
         i = int(rng.integers(team.n_bots))
         bot = team.bots[i]
+        parking = [(0.35, 0.35), (0.35, lay.map.height - 0.35), (lay.map.width - 0.35, 0.35)]
+        for k, other in enumerate(b for b in team.bots if b is not bot):  # the others wait out of the way
+            other.set_pose(*parking[k], 0.0)
         targets = [(f"Go-W{h}", h, lay.workshops[h]) for h in range(team.n_humans)]
         targets += [("Go-TR", team.n_humans, lay.wait_spot), ("Go-Tool", team.n_humans + 1, lay.table_spots[i])]
         name, action, goal = targets[int(rng.integers(len(targets)))]

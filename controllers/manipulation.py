@@ -583,7 +583,10 @@ class Manipulator(Controller):
         target_tool = np.array([place.x, place.y, place.z + 0.005])
         base, _ = self.arm.base_pose()
 
-        def cost(y: float) -> float:  # prefer the end-effector target nearest the base (reach), then little turning
+        def cost(y: float) -> float:
+            if not callable(place.yaw):  # the same place either way: turn the wrist least
+                return abs(wrap(y - now))
+            # several places (e.g. a tool in a basket, any of four ways): the end effector nearest the base
             t = target_tool - top_down(y) @ rel
             return round(float(np.hypot(*(t[:2] - base[:2]))), 2) + 0.01 * abs(wrap(y - now))
 

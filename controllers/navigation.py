@@ -130,8 +130,11 @@ class Planner2D:
     ) -> list[tuple[float, float]] | None:
         """A collision-free path from start to goal, or None (``last_reason`` says why)."""
         self.plans += 1
-        if not self.valid(goal[0], goal[1], others):
+        if not self.valid(goal[0], goal[1]):
             self.last_reason = f"goal ({goal[0]:.2f}, {goal[1]:.2f}) is inside an obstacle (inflated by the robot radius)"
+            return None
+        if not self.valid(goal[0], goal[1], others):
+            self.last_reason = f"goal ({goal[0]:.2f}, {goal[1]:.2f}) is occupied by another robot"
             return None
         sx, sy = start
         need = self.radius + self.margin
@@ -168,7 +171,7 @@ class Planner2D:
         ss.setStartAndGoalStates(a, b)
         ss.setup()
         if not ok(sx, sy):
-            self.last_reason = f"start ({sx:.2f}, {sy:.2f}) is in collision"
+            self.last_reason = f"start ({sx:.2f}, {sy:.2f}) is in collision (touching an obstacle or another robot)"
             return None
         if si.checkMotion(a, b):
             return [(float(sx), float(sy)), (float(goal[0]), float(goal[1]))]

@@ -74,6 +74,7 @@ class PhysicsConfig:
     human_offset: float
     supply: list[tuple[float, float, float]]
     staging_slots: list[tuple[float, float]]
+    starts: list[tuple[float, float]] | None = None  # TurtleBot starts where the abstract ones do not work physically
 
 
 def physics_config(scenario: Scenario) -> PhysicsConfig:
@@ -110,7 +111,10 @@ def physics_config(scenario: Scenario) -> PhysicsConfig:
         human_offset=p.number("human_offset"),
         supply=[tuple(float(v) for v in s) for s in supply],
         staging_slots=slots,
+        starts=p.points("starts") if "starts" in p else None,
     )
+    if cfg.starts is not None and len(cfg.starts) != n_spots:
+        raise ScenarioFileError(f"{scenario.path}: field 'physics.starts' must have {n_spots} entries, one per TurtleBot")
     for name in ("timestep", "control_period", "tick_seconds", "table_height"):
         if getattr(cfg, name) <= 0:
             raise ScenarioFileError(f"{scenario.path}: field 'physics.{name}' must be positive")
@@ -230,6 +234,8 @@ def compose(
             raise ScenarioFileError(f"{s.path}: no [physics] field(s) {sorted(unknown)} to override")
         cfg = dataclasses.replace(cfg, **overrides)
     facts = _facts(s)
+    if cfg.starts is not None:
+        facts.starts = list(cfg.starts)
     mobile_spec = robots.get(mobile or cfg.mobile, kind="mobile")
     arm_spec = robots.get(arm or cfg.arm, kind="arm")
     root = mjcf.from_path(str(scenes_dir() / "arenas" / "warehouse.xml"))
