@@ -272,6 +272,7 @@ class Place:
     y: float
     z: float
     yaw: Callable[[float], object] | float | None = None  # EE yaw, or f(relative tool yaw) -> EE yaw(s) to choose from
+    tolerance: float = 0.006  # m, how close the end effector must get (a basket needs less than a slot)
 
 
 @dataclass(frozen=True)
@@ -300,6 +301,7 @@ class Manipulator(Controller):
     tolerance = 0.006  # m, end-effector position at a waypoint
     approach = 0.08  # m above grasp and place poses
     retract = 0.15  # m up after a release
+    guard_patience = 0.5  # s a refusing release guard is asked again before the tool is put back
     ik_period = 0.16  # s between IK steps (a whole number of control ticks; set points ramp in between)
 
     def __init__(
@@ -586,9 +588,12 @@ class Manipulator(Controller):
         def cost(y: float) -> float:
             if not callable(place.yaw):  # the same place either way: turn the wrist least
                 return abs(wrap(y - now))
-            # several places (e.g. a tool in a basket, any of four ways): the end effector nearest the base
+            # several ways (a tool in a basket, any of four): keep the end effector as far from the base as the place
+            # itself (the grasp offset sideways), neither stretching the arm nor folding it against the base
             t = target_tool - top_down(y) @ rel
-            return round(float(np.hypot(*(t[:2] - base[:2]))), 2) + 0.01 * abs(wrap(y - now))
+            r_ee = float(np.hypot(*(t[:2] - base[:2])))
+            r_place = float(np.hypot(*(target_tool[:2] - base[:2])))
+            return round(abs(r_ee - r_place), 2) + 0.01 * abs(wrap(y - now))
 
         yaw = min(options, key=cost)
         rot = top_down(yaw)
@@ -597,7 +602,7 @@ class Manipulator(Controller):
         carry = np.array([ee_target[0], ee_target[1], max(goal.carry_height, above[2])])
         self.phases[1:1] = [
             *self._transit(above, rot, goal.carry_height, "over the place"),
-            ("move", ee_target, rot, self.tolerance, "lower", 0.4),
+            ("move", ee_target, rot, max(self.tolerance, place.tolerance), "lower", 0.4),
             ("guard", failing),
         ]
         return True
@@ -605,6 +610,12 @@ class Manipulator(Controller):
     def _phase_guard(self, failing: bool):
         goal: PickPlace = self.goal
         if not failing and goal.release_ok is not None and not goal.release_ok():
+            if self.segment is None:
+                self.segment = {"t": 0.0}
+            self.segment["t"] += self.sim.control_dt
+            if self.segment["t"] < self.guard_patience:  # e.g. the robot below is still settling: look again
+                return None
+            self.segment = None
             self.log.append("release guard refused: putting the tool back")
             if goal.fallback is None:
                 return self._abort("release refused and no place to put the tool back", keep_tool=True)
@@ -616,6 +627,7 @@ class Manipulator(Controller):
                 ("place", goal.fallback, True),
             ]
             return True
+        self.segment = None
         p_ee, r_ee = self.arm.ee_pose()
         self.phases[1:1] = [
             ("release",),

@@ -344,15 +344,20 @@ class WarehouseTeam:
             def yaw(rel: float) -> list[float]:  # the tool aligned with the basket walls, any of four ways
                 return [byaw + k * math.pi / 2 - rel for k in range(4)]
 
-            return Place(float(pos[0]), float(pos[1]), float(pos[2]) + 0.004, yaw=yaw)
+            return Place(float(pos[0]), float(pos[1]), float(pos[2]) + 0.004, yaw=yaw, tolerance=0.012)
 
         def release_ok() -> bool:
             d = self.sim.data
             p = d.xpos[tool.body]
             v, w = bot.speed()
-            pos, _ = bot.basket_frame()
-            return bool(bot.in_basket(p, margin=0.03, height=0.08) and abs(v) < 0.05 and abs(w) < 0.2
-                        and p[2] - pos[2] < 0.06)
+            pos, rot = bot.basket_frame()
+            ok = bool(bot.in_basket(p, margin=0.03, height=0.08) and abs(v) < 0.05 and abs(w) < 0.2
+                      and p[2] - pos[2] < 0.06)
+            if not ok:
+                local = rot.T @ (p - pos)
+                self.log.append(f"release refused: tool at {np.round(local, 3).tolist()} in turtlebot_{i}'s basket frame, "
+                                f"robot speed {v:.2f} m/s {w:.2f} rad/s")
+            return ok
 
         def approach_ok() -> bool:  # a robot stands at the hand-over spot
             pos, _ = bot.basket_frame()

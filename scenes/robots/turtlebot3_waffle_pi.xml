@@ -6,7 +6,7 @@
   axle with two ball casters at the back.
 
   Departure: a tray basket on four posts (0.3 kg) raises the hand-over height to
-  0.32 m so that the same Fetch hand-over works as for the TurtleBot 2.
+  0.40 m so that the same Fetch hand-over works as for the TurtleBot 2.
   Wheels collide as spheres of the wheel radius (a point contact).
   The root body has no joint: the scene composer attaches it with a free joint.
 -->
@@ -41,17 +41,17 @@
       <geom name="caster_left" class="tb3_caster" pos="-0.177 0.064 0.01"/>
       <geom name="caster_right" class="tb3_caster" pos="-0.177 -0.064 0.01"/>
       <geom class="tb3_visual" type="box" size="0.1405 0.153 0.003" pos="-0.064 0 0.138" mass="0.1"/>
-      <geom class="tb3_visual" type="cylinder" size="0.006 0.09" pos="0.0 0.11 0.23" mass="0.02" rgba="0.7 0.7 0.7 1"/>
-      <geom class="tb3_visual" type="cylinder" size="0.006 0.09" pos="0.0 -0.11 0.23" mass="0.02" rgba="0.7 0.7 0.7 1"/>
-      <geom class="tb3_visual" type="cylinder" size="0.006 0.09" pos="-0.128 0.11 0.23" mass="0.02" rgba="0.7 0.7 0.7 1"/>
-      <geom class="tb3_visual" type="cylinder" size="0.006 0.09" pos="-0.128 -0.11 0.23" mass="0.02" rgba="0.7 0.7 0.7 1"/>
-      <geom name="mast" type="box" size="0.08 0.1 0.09" pos="-0.064 0 0.23" mass="0.0" rgba="0 0 0 0"/>
-      <geom name="basket_floor" class="tb3_basket" size="0.14 0.15 0.004" pos="-0.064 0 0.316"/>
-      <geom name="basket_wall_px" class="tb3_basket" size="0.003 0.15 0.03" pos="0.073 0 0.35"/>
-      <geom name="basket_wall_nx" class="tb3_basket" size="0.003 0.15 0.03" pos="-0.201 0 0.35"/>
-      <geom name="basket_wall_py" class="tb3_basket" size="0.134 0.003 0.03" pos="-0.064 0.147 0.35"/>
-      <geom name="basket_wall_ny" class="tb3_basket" size="0.134 0.003 0.03" pos="-0.064 -0.147 0.35"/>
-      <site name="basket" pos="-0.064 0 0.32" size="0.134 0.144 0.002" type="box" rgba="1 0.6 0.1 0.2"/>
+      <geom class="tb3_visual" type="cylinder" size="0.006 0.13" pos="0.0 0.11 0.27" mass="0.02" rgba="0.7 0.7 0.7 1"/>
+      <geom class="tb3_visual" type="cylinder" size="0.006 0.13" pos="0.0 -0.11 0.27" mass="0.02" rgba="0.7 0.7 0.7 1"/>
+      <geom class="tb3_visual" type="cylinder" size="0.006 0.13" pos="-0.128 0.11 0.27" mass="0.02" rgba="0.7 0.7 0.7 1"/>
+      <geom class="tb3_visual" type="cylinder" size="0.006 0.13" pos="-0.128 -0.11 0.27" mass="0.02" rgba="0.7 0.7 0.7 1"/>
+      <geom name="mast" type="box" size="0.08 0.1 0.13" pos="-0.064 0 0.27" mass="0.0" rgba="0 0 0 0"/>
+      <geom name="basket_floor" class="tb3_basket" size="0.14 0.15 0.004" pos="-0.064 0 0.396"/>
+      <geom name="basket_wall_px" class="tb3_basket" size="0.003 0.15 0.03" pos="0.073 0 0.43"/>
+      <geom name="basket_wall_nx" class="tb3_basket" size="0.003 0.15 0.03" pos="-0.201 0 0.43"/>
+      <geom name="basket_wall_py" class="tb3_basket" size="0.134 0.003 0.03" pos="-0.064 0.147 0.43"/>
+      <geom name="basket_wall_ny" class="tb3_basket" size="0.134 0.003 0.03" pos="-0.064 -0.147 0.43"/>
+      <site name="basket" pos="-0.064 0 0.40" size="0.134 0.144 0.002" type="box" rgba="1 0.6 0.1 0.2"/>
       <body name="wheel_left_link" pos="0 0.1435 0.033">
         <joint name="wheel_left_joint" class="tb3_wheel"/>
         <geom name="wheel_left" class="tb3_wheel"/>
