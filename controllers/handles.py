@@ -64,6 +64,8 @@ class MobileBase:
     ) -> None:
         self.model, self.data, self.name, self.prefix = model, data, name, prefix
         self.params = params
+        if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, prefix + base_body) < 0 and prefix:
+            base_body = ""  # fused into its attachment frame (compiler fusestatic): the frame is the base
         self.body = _id(model, mujoco.mjtObj.mjOBJ_BODY, prefix + base_body)
         root = self.body
         while model.body_parentid[root] != 0:
@@ -210,9 +212,13 @@ class Arm:
         return self.data.qpos[self.gripper_qadr].copy()
 
     def base_pose(self) -> tuple[np.ndarray, np.ndarray]:
-        """The pose of the frame the arm's joints hang from (the base body's parent frame)."""
-        parent = self.model.body_parentid[self.base]
-        return self.data.xpos[parent].copy(), self.data.xmat[parent].reshape(3, 3).copy()
+        """The pose of the frame the arm's joints hang from: the base body's pose with its joints at zero."""
+        m, d = self.model, self.data
+        parent = m.body_parentid[self.base]
+        p_rot = d.xmat[parent].reshape(3, 3)
+        rel = np.zeros(9)
+        mujoco.mju_quat2Mat(rel, m.body_quat[self.base])
+        return d.xpos[parent] + p_rot @ m.body_pos[self.base], p_rot @ rel.reshape(3, 3)
 
     def ee_pose(self) -> tuple[np.ndarray, np.ndarray]:
         return self.data.site_xpos[self.ee].copy(), self.data.site_xmat[self.ee].reshape(3, 3).copy()
