@@ -163,7 +163,8 @@ class Planner2D:
         ss = og.SimpleSetup(self.space)
         ss.setStateValidityChecker(lambda s: ok(s[0], s[1]))
         si = ss.getSpaceInformation()
-        si.setStateValidityCheckingResolution(0.015 / math.hypot(self.map.width, self.map.height))
+        # motions are checked every 2.5 cm: finer than the 3 cm margin around the inflated obstacles
+        si.setStateValidityCheckingResolution(0.025 / math.hypot(self.map.width, self.map.height))
         a = self.space.allocState()
         a[0], a[1] = float(sx), float(sy)
         b = self.space.allocState()
@@ -183,9 +184,7 @@ class Planner2D:
             self.last_reason = f"no path found from ({sx:.2f}, {sy:.2f}) to ({goal[0]:.2f}, {goal[1]:.2f}) ({status})"
             return None
         path = ss.getSolutionPath()
-        simplifier = og.PathSimplifier(si)
-        simplifier.ropeShortcutPath(path)
-        simplifier.reduceVertices(path)
+        simplifier = og.PathSimplifier(si)  # deterministic shortcutting (the RNG is seeded above)
         simplifier.ropeShortcutPath(path)
         simplifier.collapseCloseVertices(path)
         return [(float(path.getState(i)[0]), float(path.getState(i)[1])) for i in range(path.getStateCount())]

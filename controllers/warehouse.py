@@ -344,7 +344,8 @@ class WarehouseTeam:
             def yaw(rel: float) -> list[float]:  # the tool aligned with the basket walls, any of four ways
                 return [byaw + k * math.pi / 2 - rel for k in range(4)]
 
-            return Place(float(pos[0]), float(pos[1]), float(pos[2]) + 0.004, yaw=yaw, tolerance=0.012)
+            # released 3 cm above the basket floor: the palm stays above the basket's walls
+            return Place(float(pos[0]), float(pos[1]), float(pos[2]) + 0.03, yaw=yaw, tolerance=0.012)
 
         def release_ok() -> bool:
             d = self.sim.data
