@@ -368,6 +368,12 @@ class Manipulator(Controller):
         return self.outcome
 
     def _stop(self) -> None:
+        if self.status is not Status.SUCCEEDED and self.held is not None:
+            # cut short (timed out, cancelled) with a tool in the hand: let go rather than carry it into the next task
+            self.log.append(f"stopped holding {getattr(self.held, 'name', self.held)}: released it where it is")
+            self._detach()
+            self.held = None
+            self.grip_cmd = self.arm.params.gripper_open
         self._servo(hold=True)
 
     def _hold(self) -> None:

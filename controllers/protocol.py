@@ -63,6 +63,12 @@ class Sim:
     def _warning_count(self) -> int:
         return int(self.data.warning.number[self._warning_index].sum())
 
+    def reset(self) -> None:
+        """After ``mj_resetData``: restart the tick count and the fault watch."""
+        self.ticks = 0
+        self.fault = None
+        self._warned = self._warning_count()
+
     @property
     def time(self) -> float:
         return float(self.data.time)

@@ -240,6 +240,11 @@ class WarehouseTeam:
                 return False
         return all(slot != k for _, slot in self.staged)
 
+    def _in_slot(self, tool: ToolInfo, k: int) -> bool:
+        sx, sy = self.layout.staging_slots[k]
+        p = self.sim.data.xpos[tool.body]
+        return math.hypot(p[0] - sx, p[1] - sy) < 0.06 and abs(p[2] - self.layout.table_z) < 0.02
+
     def supply_tools(self, j: int) -> list[ToolInfo]:
         """Tools of type j still in their supply stack, top first."""
         x, y, _ = self.layout.supply[j]
@@ -325,6 +330,7 @@ class WarehouseTeam:
 
     def _pass(self, i: int):
         budget = int(self.budget_factor * self.pass_ticks * self.tick_control)
+        self.staged = [(t, k) for t, k in self.staged if self._in_slot(t, k)]  # forget tools that left their slot
         if not self.staged:
             return _EmptyPass(self, i), None, self.pass_ticks * self.tick_control
         tool, slot = self.staged[0]

@@ -192,3 +192,31 @@ def test_a_pass_with_no_turtlebot_present_releases_nothing(arena_a):
     p = a.data.xpos[tool.body]
     assert math.hypot(p[0] - sx, p[1] - sy) < 0.03 and abs(p[2] - a.layout.table_z) < 0.005
     assert team.staged and team.staged[0][0] is tool
+
+
+def test_the_same_macro_actions_give_the_same_trajectory():
+    """Planning is seeded and everything else deterministic: two arenas run the same commands identically."""
+    runs = []
+    for _ in range(2):
+        a = arena.build("warehouse-a")
+        team = a.team(seed=7)
+        team.start(0, 0)  # Go-W0: needs a planned path around the tool-room wall
+        team.start(team.fetch, 1 + team.n_bots + 1)  # Search-Tool(clamp)
+        for _ in range(120):
+            team.tick()
+        runs.append(a.data.qpos.copy())
+    assert np.array_equal(runs[0], runs[1])
+
+
+def test_a_physics_fault_is_raised_not_hidden(arena_a):
+    from controllers.protocol import PhysicsFault
+
+    a = arena_a
+    a.reset()
+    a.data.qvel[:] = np.nan
+    with pytest.raises(PhysicsFault, match="physics fault"):
+        a.sim.advance()
+    assert a.sim.fault
+    a.reset()
+    assert a.sim.fault is None
+    a.sim.advance()  # healthy again

@@ -380,7 +380,7 @@ class Arena:
             hold()
             mujoco.mj_step(m, d, self.sim.substeps)
         d.time = 0.0
-        self.sim.ticks = 0
+        self.sim.reset()
 
     def move_tool(self, tool: ToolInfo, x: float, y: float, z: float, yaw: float = 0.0) -> None:
         """Put a tool somewhere without contact forces (the scripted human's hand; log it)."""

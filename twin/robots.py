@@ -102,6 +102,9 @@ class RobotSpec:
 
     def mjcf(self):
         """A fresh ``dm_control.mjcf`` model of the robot, ready to attach."""
+        import os
+
+        os.environ.setdefault("MUJOCO_GL", "egl")  # dm_control imports a renderer; no display is needed
         from dm_control import mjcf
 
         return mjcf.from_path(str(self.mjcf_path))
