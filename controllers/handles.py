@@ -76,6 +76,7 @@ class MobileBase:
             raise HandleError(f"robot {name!r}: its root body has no free joint (attach it with one)")
         self.qadr = int(model.jnt_qposadr[free[0]])
         self.dadr = int(model.jnt_dofadr[free[0]])
+        self.tree = int(model.body_treeid[root])
         self.basket = _id(model, mujoco.mjtObj.mjOBJ_SITE, prefix + basket_site)
         self.basket_half = np.array(model.site_size[self.basket][:2], dtype=float)
         self.wheels = [_id(model, mujoco.mjtObj.mjOBJ_JOINT, prefix + j) for j in wheel_joints]
@@ -123,6 +124,8 @@ class MobileBase:
             left, right = left * self.wheel_limit / top, right * self.wheel_limit / top
         self.data.ctrl[self.actuators[0]] = left
         self.data.ctrl[self.actuators[1]] = right
+        if (left or right) and not self.data.tree_awake[self.tree]:
+            self.data.qvel[self.dadr] += 1e-6  # a sleeping robot (it may sleep while still) wakes to move
 
     def stop(self) -> None:
         self.command(0.0, 0.0)

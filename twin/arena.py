@@ -447,7 +447,14 @@ def build(
     s, cfg, facts = info["scenario"], info["config"], info["facts"]
     xml = root.to_xml_string()
     try:
-        model = mujoco.MjModel.from_xml_string(xml, root.get_assets())
+        spec = mujoco.MjSpec.from_string(xml, root.get_assets())
+        # mobile robots may sleep while they stand still (actuated trees never would by default); their
+        # handle wakes them when it commands a motion, contacts with awake bodies wake them too
+        bots_frames = {f"turtlebot_{i}/" for i in range(len(facts.starts))}
+        for body in spec.bodies:
+            if body.name in bots_frames:
+                body.sleep = mujoco.mjtSleepPolicy.mjSLEEP_ALLOWED
+        model = spec.compile()
     except ValueError as exc:
         raise ScenarioFileError(f"{s.path}: the composed physics scene does not compile: {exc}") from exc
     data = mujoco.MjData(model)
