@@ -17,6 +17,10 @@ def test_registered_robots_and_kinds():
     for name in robots.names():
         spec = robots.get(name)
         assert spec.mjcf_path.is_file() and spec.controllers
+        for c in spec.controllers:
+            assert callable(robots.controller_class(c))
+    with pytest.raises(robots.RobotError, match="unknown controller"):
+        robots.controller_class("teleport")
 
 
 def test_an_unknown_robot_name_is_a_clear_error():

@@ -42,6 +42,22 @@ CONTROLLERS = {
     "mobile": ("diff_drive", "navigation"),
     "arm": ("manipulation",),
 }
+# controller name -> the class that implements it (module:attribute), see controllers/
+CONTROLLER_CLASSES = {
+    "diff_drive": "controllers.diff_drive:DiffDriveTracker",
+    "navigation": "controllers.navigation:Navigator",
+    "manipulation": "controllers.manipulation:Manipulator",
+}
+
+
+def controller_class(name: str):
+    """The controller class registered under ``name`` (e.g. ``"navigation"``)."""
+    import importlib
+
+    if name not in CONTROLLER_CLASSES:
+        raise RobotError(f"unknown controller {name!r} (known: {', '.join(sorted(CONTROLLER_CLASSES))})")
+    module, attr = CONTROLLER_CLASSES[name].split(":")
+    return getattr(importlib.import_module(module), attr)
 
 
 class RobotError(ValueError):
