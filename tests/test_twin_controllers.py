@@ -220,3 +220,36 @@ def test_a_physics_fault_is_raised_not_hidden(arena_a):
     a.reset()
     assert a.sim.fault is None
     a.sim.advance()  # healthy again
+
+
+def test_navigation_fails_when_the_robot_is_stuck(arena_a):
+    """A map that misses the tool-room wall plans through it: the tracker notices no progress and fails."""
+    from controllers.navigation import Map2D
+
+    a = arena_a
+    a.reset()
+    lay = a.layout
+    blind = Map2D(lay.map.width, lay.map.height, boxes=[b for b in lay.map.boxes if b[0] > 0 and b[2] < lay.map.width
+                                                        and not (b[3] - b[1] > 1.0 and b[2] - b[0] < 0.2)],
+                  discs=list(lay.map.discs))
+    bot = a.turtlebots[0]
+    nav = Navigator(a.sim, bot, blind)
+    bot.set_pose(3.0, 4.0, 0.0)
+    a.sim.forward()
+    nav.start((4.3, 4.0), 1000)
+    run(a, nav)
+    assert nav.status is Status.FAILED and "stuck" in nav.reason
+    assert nav.ticks * a.sim.control_dt < 10.0
+
+
+def test_go_tool_waits_then_times_out_without_a_pass(arena_a):
+    a = arena_a
+    a.reset()
+    team = a.team()
+    team.start(1, team.n_humans + 1)  # TurtleBot 1: Go-Tool, nobody passes anything
+    while team.status(1) is Status.RUNNING:
+        team.tick()
+    assert team.status(1) is Status.TIMED_OUT and team.go_tools[1].waiting
+    assert team.go_tools[1].waited == team.go_tool_wait * team.tick_control
+    x, y, _ = a.turtlebots[1].pose()
+    assert math.dist((x, y), a.layout.table_spots[1]) < 0.05
