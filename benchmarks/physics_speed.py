@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import platform
 import sys
 import time
@@ -131,16 +132,19 @@ def main() -> None:
     overrides = {k: v for k, v in (("timestep", args.timestep), ("control_period", args.control_period)) if v}
     print(f"# physics twin speed — {platform.processor() or platform.machine()}, python {platform.python_version()}, "
           f"mujoco {mujoco.__version__}, {args.seconds:.0f} s simulated per arena, one thread")
-    print("| arena | x real time | physics share | controllers share | raw physics x real | controllers µs/tick | passes | deliveries |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("| arena | x real time (wall) | x real (CPU time) | physics share | controllers share | raw physics x real | "
+          "controllers µs/tick | passes | deliveries |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for s in ARENAS:
         if args.only not in s:
             continue
         r = measure(s, args.seconds, args.mobile, args.arm, **overrides)
         flag = "" if r["x_real"] >= 100 and r["physics_share"] >= 0.7 else " (below target)"
-        print(f"| {s} | {r['x_real']:.0f}{flag} | {100 * r['physics_share']:.0f} % | {100 * (1 - r['physics_share']):.0f} % "
+        print(f"| {s} | {r['x_real']:.0f}{flag} | {r['x_real_cpu']:.0f} | {100 * r['physics_share']:.0f} % | "
+              f"{100 * (1 - r['physics_share']):.0f} % "
               f"| {r['raw_x_real']:.0f} | {r['controller_us_per_tick']:.0f} | {r['passed']} | {r['delivered']} |", flush=True)
-    print("\nTargets (issue 4): >= 100x real time; controllers <= 30 % of wall time.")
+    print(f"\nTargets (issue 4): >= 100x real time; controllers <= 30 % of wall time.  "
+          f"Load average while measuring: {os.getloadavg()[0]:.2f} (2 cores; other work slows the figures).")
 
 
 if __name__ == "__main__":

@@ -107,13 +107,21 @@ class Gravity:
         index = {n: k for k, n in enumerate(names)}
         self.arm_index = np.array([index[j] for j in arm.joint_names])
         self.arm = arm
+        self._last_q: np.ndarray | None = None
+        self._last_g: np.ndarray | None = None
 
     def q(self) -> np.ndarray:
         return self.arm.data.qpos[self.qadr]
 
     def __call__(self, q: np.ndarray | None = None) -> np.ndarray:
-        q = self.q() if q is None else q
-        return pin.computeGeneralizedGravity(self.model, self.data, q)[self.arm_index]
+        if q is not None:
+            return pin.computeGeneralizedGravity(self.model, self.data, q)[self.arm_index].copy()
+        q = self.q()
+        # the arm's gravity torques change little between control ticks: recompute when the posture moved
+        if self._last_q is None or np.abs(q - self._last_q).max() > 2e-3:
+            self._last_q = q.copy()
+            self._last_g = pin.computeGeneralizedGravity(self.model, self.data, q)[self.arm_index].copy()
+        return self._last_g
 
     def forward_kinematics(self, q: np.ndarray | None = None, frame: str = "grip") -> tuple[np.ndarray, np.ndarray]:
         """Pose of a frame (in the robot's own base frame) by pinocchio."""
