@@ -8,7 +8,8 @@ human takes the tool, which goes back to its stack).  One thread.  Reported per 
 
 * ``x real``: simulated seconds per wall second (target >= 100, issue 4);
 * ``physics``: the share of wall time spent in ``mj_step`` (the raw physics of the same scene);
-* ``controllers``: the rest — IK, planning, tracking, macro-action logic (target <= 30 %);
+* ``controllers``: IK, planning, tracking, macro-action logic (target <= 30 %); the scripted team's own
+  decisions are timed apart;
 * the raw physics alone in x real time, and the controllers' cost per control tick.
 """
 
@@ -40,6 +41,7 @@ class BusyTeam:
         self.team = a.team(seed=seed)
         self.next_type = 0
         self.delivered = 0
+        self.policy_time = 0.0  # the scripted team's own decisions (not controllers)
 
     def decide(self) -> None:
         t = self.team
@@ -71,7 +73,9 @@ class BusyTeam:
                 t.start(f, 0)
 
     def tick(self) -> None:
+        t0 = time.perf_counter()
         self.decide()
+        self.policy_time += time.perf_counter() - t0
         self.team.tick()
 
 
@@ -97,6 +101,7 @@ def measure(scenario: str, seconds: float, mobile: str | None, arm: str | None, 
     for _ in range(10):  # warm-up
         busy.tick()
     physics = 0.0
+    busy.policy_time = 0.0
     t0 = time.perf_counter()
     c0 = time.process_time()
     for _ in range(ticks):
@@ -110,8 +115,10 @@ def measure(scenario: str, seconds: float, mobile: str | None, arm: str | None, 
         "x_real": simulated / wall,
         "x_real_cpu": simulated / cpu,
         "physics_share": physics / wall,
+        "policy_share": busy.policy_time / wall,
+        "controller_share": (wall - physics - busy.policy_time) / wall,
         "raw_x_real": simulated / physics,
-        "controller_us_per_tick": (wall - physics) / ticks * 1e6,
+        "controller_us_per_tick": (wall - physics - busy.policy_time) / ticks * 1e6,
         "ik_steps": team.manip.ik_steps,
         "plans": sum(n.planner.plans for n in team.navs),
         "delivered": busy.delivered,
@@ -139,9 +146,9 @@ def main() -> None:
         if args.only not in s:
             continue
         r = measure(s, args.seconds, args.mobile, args.arm, **overrides)
-        flag = "" if r["x_real"] >= 100 and r["physics_share"] >= 0.7 else " (below target)"
+        flag = "" if r["x_real"] >= 100 and r["controller_share"] <= 0.3 else " (below target)"
         print(f"| {s} | {r['x_real']:.0f}{flag} | {r['x_real_cpu']:.0f} | {100 * r['physics_share']:.0f} % | "
-              f"{100 * (1 - r['physics_share']):.0f} % "
+              f"{100 * r['controller_share']:.0f} % (+{100 * r['policy_share']:.0f} % scripted policy) "
               f"| {r['raw_x_real']:.0f} | {r['controller_us_per_tick']:.0f} | {r['passed']} | {r['delivered']} |", flush=True)
     print(f"\nTargets (issue 4): >= 100x real time; controllers <= 30 % of wall time.  "
           f"Load average while measuring: {os.getloadavg()[0]:.2f} (2 cores; other work slows the figures).")
