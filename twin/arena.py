@@ -19,7 +19,15 @@ workshops) is the abstract scenario's data.
 :func:`build` compiles the scene and returns an :class:`Arena`: the MuJoCo
 model and data, the control clock, the robot handles the controllers use, the
 tools, and the :class:`~controllers.warehouse.WarehouseLayout` the warehouse
-macro-actions read.
+macro-actions read.  ``Arena.team()`` gives the robots' macro-actions
+(:class:`~controllers.warehouse.WarehouseTeam`), ``Arena.reset()`` restacks the
+tools and puts the robots back (optionally perturbed), ``Arena.move_tool`` /
+``restock`` are the scripted human's hand.  :func:`robot_scene` puts one
+registered robot alone on the floor (for tests and new robots).
+
+Physics settings (``[physics]``): 8 ms steps, implicit-fast integration,
+elliptic friction cones, sleeping of resting bodies (tools; standing mobile
+robots); one controller tick = 0.08 s; one abstract tick = ``tick_seconds``.
 """
 
 from __future__ import annotations
