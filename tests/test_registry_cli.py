@@ -79,6 +79,7 @@ def test_cli_list_shows_every_scenario(capsys):
     for scenario_id in EXPECTED_IDS:
         assert f"{scenario_id}  (version" in out
     assert "gamma 0.98" in out and "fetch: obs 5" in out
+    assert "turtlebot3_waffle_pi (mobile)" in out and "fetch (arm)" in out
 
 
 def test_cli_rollout_reports_returns(capsys):

@@ -40,6 +40,9 @@ def cmd_list(args: argparse.Namespace) -> int:
             print(f"    {agent}: obs {domain.obs_sizes[i]}, actions {len(domain.action_names[i])} "
                   f"[{', '.join(domain.action_names[i])}]")
         print(f"    state {domain.state_size}; fidelities: abstract")
+    from twin import robots
+
+    print("robots (physics twin): " + ", ".join(f"{name} ({robots.get(name).kind})" for name in robots.names()))
     return 0
 
 
