@@ -4,7 +4,9 @@ Runs every learner for a short stretch on Box Pushing 10x10 and Warehouse-A in
 one process (one torch thread), with the preset's environments and episodes
 per training step, and reports training episodes per second (collection and
 learning together; evaluation and checkpointing are left out of the timing)
-and what that means for the thesis's 40k-episode protocol.
+and what that means for the thesis's 40k-episode protocol.  Q-learners start
+training after their first episode here (instead of after the preset's warm-up
+of hundreds of episodes), so the measured stretch includes their training cost.
 
     python benchmarks/learner_speed.py [--episodes 200] [--learners mac_iaicc ...]
 """
@@ -19,7 +21,7 @@ import time
 import torch
 
 from learners.presets import build_configs, matching_preset
-from learners.registry import learner_names
+from learners.registry import learner_class, learner_names
 from learners.runner import TrainSetup, train
 
 SCENARIOS = {"box-pushing-10": ("box-pushing", {"grid": 10}), "warehouse-a": ("warehouse-a", {})}
@@ -32,6 +34,8 @@ def measure(learner: str, scenario: str, options: dict, episodes: int) -> dict:
     episodes = max(episodes // batch, 1) * batch
     # evaluate only once at the start (1 episode), no checkpoint until the end
     settings.update(episodes=episodes, eval_every=10**9, eval_episodes=1, checkpoint_every=10**9)
+    if "start_train_episodes" in learner_class(learner).Config.__dataclass_fields__:
+        settings["start_train_episodes"] = 1
     run, config = build_configs(learner, settings)
     setup = TrainSetup(scenario, {**(chosen.scenario_options if chosen else {}), **options}, learner, run, config)
     with tempfile.TemporaryDirectory() as out:

@@ -112,7 +112,7 @@ def conditional_mask(ready: np.ndarray, macro: np.ndarray, n_actions: Sequence[i
         shape = [rows] + [1] * len(n_actions)
         shape[1 + i] = size
         per_agent.append(m.reshape(shape))
-    return reduce(np.logical_and, per_agent).reshape(rows, -1)
+    return reduce(np.logical_and, per_agent).reshape(rows, int(np.prod(n_actions)))
 
 
 class CentralizedController:

@@ -12,6 +12,7 @@ from learners.mac_cen_q import next_point_masks
 from learners.networks import RecurrentNet
 from learners.runner import run_episodes
 from learners.targets import lambda_returns, n_step_returns
+from learners.value_based import sample_window, within
 from twin.core import SUCCEEDED, Domain
 from twin.env import MacroParallelEnv
 
@@ -144,6 +145,7 @@ def test_the_conditional_argmax_keeps_running_macro_actions_fixed():
     assert np.flatnonzero(mask[0]).tolist() == [2, 6, 10]          # (any, 2)
     assert np.flatnonzero(mask[1]).tolist() == [1 * 4 + 3]          # (1, 3)
     assert mask[2].all()
+    assert conditional_mask(np.zeros((0, 2), bool), np.zeros((0, 2), int), (3, 4)).shape == (0, 12)
 
 
 def test_mac_cen_q_targets_keep_the_still_running_macro_actions():
@@ -203,3 +205,16 @@ def test_acting_memory_follows_the_histories_the_learner_trains_on(centralized):
                 t = mac_certs(ep, i)
                 logits = net(torch.from_numpy(ep.obs[i][t.start])[None])[0]
                 assert logits.argmax(-1).tolist() == t.action.tolist()
+
+
+def test_sampled_windows_keep_the_transitions_that_begin_inside():
+    ep, _ = hand_worked_episode()
+    rng = np.random.default_rng(0)
+    whole = sample_window(ep, 0, rng)
+    assert (whole.first, whole.last) == (0, 2)
+    for _ in range(20):
+        w = sample_window(ep, 1, rng)                  # one tick: exactly one joint transition
+        assert w.first == w.last
+        b = within(mac_certs(ep, 1), w, ep)
+        assert len(b) <= 1 and all(w.first <= s <= w.last for s in b.start)
+        assert b.terminal == (len(b) == 1 and b.end[-1] == 3)

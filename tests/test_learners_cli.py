@@ -30,7 +30,7 @@ def test_train_writes_log_config_and_checkpoint(trained):
     config = json.loads((trained / "config.json").read_text())
     assert config["learner"] == "mac_iaicc" and config["preset"] == "mac_iaicc/quick"
     assert config["scenario"]["id"] == "box-pushing" and config["scenario"]["version"] == twin.make("box-pushing").version
-    assert config["scenario"]["options"] == {"grid": 4, "primitive": True, "horizon": 30}
+    assert config["scenario"]["options"] == {"grid": 4, "primitive": True, "horizon": 20}
     assert config["run"]["episodes"] == 8 and config["overrides"]["eval_episodes"] == 2
     lines = (trained / "log.csv").read_text().splitlines()
     assert lines[0] == "episode,train_return,eval_return,eval_return_undiscounted,epsilon,wall_time"

@@ -34,7 +34,18 @@ def test_learner_beats_random_play(learner, random_play, tmp_path):
     random_mean, random_best = random_play
     first, final = result.evaluations[0][1], result.evaluations[-1][1]
     assert result.finished and result.episodes == run.episodes
-    # random play averages about -29 and its best 10-episode window stays near 0 (pushing a
-    # small box is worth about +18, the big box +282 but random play rarely manages it)
+    # random play averages about -24 and its best 10-episode windows stay below about +6 (pushing
+    # a small box is worth about +18; the big box +282, but random play rarely manages it)
     assert final > random_best + 10, (learner, final, random_mean, random_best, result.evaluations)
     assert final > first + 10
+
+
+@pytest.mark.parametrize("learner", ["mac_dec_q", "mac_cen_q", "macdec_ddrqn", "parallel_macdec_ddrqn"])
+def test_q_learners_train_on_short_windows_of_macro_action_episodes(learner, tmp_path):
+    """Windows of a few ticks often hold no transition of some agent; training must take that in stride."""
+    settings = {**preset(learner, "quick").hyperparameters, "episodes": 12, "trace_ticks": 3,
+                "train_every_ticks": 5, "start_train_episodes": 2, "eval_every": 12, "eval_episodes": 1}
+    run, config = build_configs(learner, settings)
+    result = train(TrainSetup("box-pushing", {"grid": 4, "horizon": 20}, learner, run, config), tmp_path,
+                   progress=False)
+    assert result.finished and result.episodes == 12
