@@ -25,11 +25,17 @@ from learners.registry import learner_class, learner_names
 from learners.runner import TrainSetup, train
 
 SCENARIOS = {"box-pushing-10": ("box-pushing", {"grid": 10}), "warehouse-a": ("warehouse-a", {})}
+# where the thesis has no setting for a learner on a scenario, borrow its sibling's
+SIBLINGS = {"macdec_ddrqn": "parallel_macdec_ddrqn", "parallel_macdec_ddrqn": "macdec_ddrqn"}
 
 
 def measure(learner: str, scenario: str, options: dict, episodes: int) -> dict:
     chosen = matching_preset(learner, scenario, options)
+    if chosen is None and learner in SIBLINGS:
+        chosen = matching_preset(SIBLINGS[learner], scenario, options)
     settings = dict(chosen.hyperparameters) if chosen else {}
+    if learner == "parallel_macdec_ddrqn":
+        settings.update(envs=max(settings.get("envs", 2), 2), episodes_per_train=max(settings.get("episodes_per_train", 2), 2))
     batch = settings.get("episodes_per_train", 8)
     episodes = max(episodes // batch, 1) * batch
     # evaluate only once at the start (1 episode), no checkpoint until the end
