@@ -398,7 +398,21 @@ class WarehouseTeam:
         return "" if c is None else c.reason
 
 
-class _Staging(Controller):
+class _ArmMacro(Controller):
+    """A Fetch macro-action run by the team's manipulation controller: stopping cancels it, holding keeps it steady."""
+
+    manip: Controller
+    reason: str | None
+
+    def _stop(self) -> None:
+        if self.manip.status is Status.RUNNING:
+            self.manip.cancel(self.reason or "stopped")
+
+    def _hold(self) -> None:
+        self.manip.step()
+
+
+class _Staging(_ArmMacro):
     """Search-Tool(j): pick the tool from its stack and place it in a free staging slot."""
 
     def __init__(self, team: WarehouseTeam, tool: ToolInfo, slot: int) -> None:
@@ -427,15 +441,9 @@ class _Staging(Controller):
             return Status.FAILED
         return status
 
-    def _stop(self) -> None:
-        if self.manip.status is Status.RUNNING:
-            self.manip.cancel(self.reason or "stopped")
-
-    def _hold(self) -> None:
-        self.manip.step()
 
 
-class _Passing(Controller):
+class _Passing(_ArmMacro):
     """Pass-to-M(i): hand the first staged tool to TurtleBot i's basket, or put it back."""
 
     def __init__(self, team: WarehouseTeam, tool: ToolInfo, slot: int, i: int) -> None:
@@ -464,12 +472,6 @@ class _Passing(Controller):
             return Status.FAILED
         return status
 
-    def _stop(self) -> None:
-        if self.manip.status is Status.RUNNING:
-            self.manip.cancel(self.reason or "stopped")
-
-    def _hold(self) -> None:
-        self.manip.step()
 
 
 class _EmptyPass(Controller):

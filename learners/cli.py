@@ -7,27 +7,15 @@ them keeps ``twin list`` and the other built-in commands quick.
 from __future__ import annotations
 
 import argparse
-import ast
 import sys
 from pathlib import Path
 from typing import Any
 
 from learners.registry import learner_class, learner_names
 from twin import registry
+from twin.cli import parse_assignment
 
 CLI_EVAL_STREAM = 2
-
-
-def _assignment(text: str) -> tuple[str, Any]:
-    """``KEY=VALUE`` with a Python literal value (strings may be bare)."""
-    if "=" not in text:
-        raise argparse.ArgumentTypeError(f"settings are KEY=VALUE, got {text!r}")
-    key, raw = text.split("=", 1)
-    try:
-        value = ast.literal_eval(raw)
-    except (ValueError, SyntaxError):
-        value = raw
-    return key.strip(), value
 
 
 def _fail(exc: Exception) -> int:
@@ -48,9 +36,9 @@ def register_train(sub) -> None:
     p.add_argument("--envs", type=int, help="environments collecting in parallel (overrides the preset)")
     p.add_argument("--out", type=Path, help="run directory (default runs/SCENARIO/LEARNER/seedS)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
-    p.add_argument("--set", dest="settings", type=_assignment, action="append", default=[], metavar="KEY=VALUE",
+    p.add_argument("--set", dest="settings", type=parse_assignment, action="append", default=[], metavar="KEY=VALUE",
                    help="override a setting, e.g. --set actor_lr=0.0003")
-    p.add_argument("--option", "-o", type=_assignment, action="append", default=[], metavar="NAME=VALUE",
+    p.add_argument("--option", "-o", type=parse_assignment, action="append", default=[], metavar="NAME=VALUE",
                    help="scenario option, e.g. -o grid=10")
     p.add_argument("--fidelity", default="abstract", choices=list(registry.FIDELITIES))
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -112,7 +100,7 @@ def register_eval(sub) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--envs", type=int, default=8, help="environments run in parallel")
     p.add_argument("--scenario", help="evaluate on another scenario (default: the one it was trained on)")
-    p.add_argument("--option", "-o", type=_assignment, action="append", default=None, metavar="NAME=VALUE",
+    p.add_argument("--option", "-o", type=parse_assignment, action="append", default=None, metavar="NAME=VALUE",
                    help="scenario options (default: the training run's)")
     p.add_argument("--fidelity", choices=list(registry.FIDELITIES), help="default: the training run's")
     p.add_argument("--force", action="store_true",

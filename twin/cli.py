@@ -17,9 +17,10 @@ from twin.policies import RandomPolicy
 from twin.rollout import run_episode, summarise
 
 
-def _parse_option(text: str) -> tuple[str, Any]:
+def parse_assignment(text: str) -> tuple[str, Any]:
+    """``NAME=VALUE`` with a Python literal value (strings may be bare), for ``-o`` and ``--set``."""
     if "=" not in text:
-        raise argparse.ArgumentTypeError(f"options are NAME=VALUE, got {text!r}")
+        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
     name, raw = text.split("=", 1)
     try:
         value = ast.literal_eval(raw)
@@ -108,7 +109,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--policy", choices=["random", "scripted"], default="random")
     p.add_argument("--episodes", type=int, default=10)
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--option", "-o", type=_parse_option, action="append", default=[],
+    p.add_argument("--option", "-o", type=parse_assignment, action="append", default=[],
                    help="scenario option NAME=VALUE, e.g. -o grid=10 -o primitive=True")
     p.add_argument("--record", metavar="FILE.rrd", help="write the episodes to a rerun recording")
     p.add_argument("--record-every", type=int, default=1, metavar="K", help="record only every K-th episode")
