@@ -399,10 +399,43 @@ class WarehouseTeam:
 
 
 class _ArmMacro(Controller):
-    """A Fetch macro-action run by the team's manipulation controller: stopping cancels it, holding keeps it steady."""
+    """A Fetch macro-action run by the team's manipulation controller.
 
-    manip: Controller
-    reason: str | None
+    Subclasses say where the tool must end up (``_placed``) and what that
+    means for the team (``_placed_ok``); the manipulation run, its cancelling
+    and holding are shared.
+    """
+
+    def __init__(self, team: WarehouseTeam, tool: ToolInfo) -> None:
+        super().__init__(team.sim)
+        self.team, self.tool = team, tool
+        self.manip = team.manip
+
+    def _start(self, goal) -> Status | None:
+        self.manip.start(goal, self.budget)
+        return None if self.manip.status is Status.RUNNING else self.fail(self.manip.reason)
+
+    def _step(self) -> Status:
+        status = self.manip.step()
+        if status is Status.RUNNING:
+            return status
+        self.reason = self.manip.reason
+        if status is not Status.SUCCEEDED:
+            return status
+        if self._placed(self.sim.data.xpos[self.tool.body]):
+            self._placed_ok()
+            return Status.SUCCEEDED
+        self.reason = self._misplaced()
+        return Status.FAILED
+
+    def _placed(self, p) -> bool:
+        raise NotImplementedError
+
+    def _placed_ok(self) -> None:
+        raise NotImplementedError
+
+    def _misplaced(self) -> str:
+        raise NotImplementedError
 
     def _stop(self) -> None:
         if self.manip.status is Status.RUNNING:
@@ -416,62 +449,38 @@ class _Staging(_ArmMacro):
     """Search-Tool(j): pick the tool from its stack and place it in a free staging slot."""
 
     def __init__(self, team: WarehouseTeam, tool: ToolInfo, slot: int) -> None:
-        super().__init__(team.sim)
-        self.team, self.tool, self.slot = team, tool, slot
-        self.manip = team.manip
+        super().__init__(team, tool)
+        self.slot = slot
 
-    def _start(self, goal) -> Status | None:
-        self.manip.start(goal, self.budget)
-        return None if self.manip.status is Status.RUNNING else self.fail(self.manip.reason)
-
-    def _step(self) -> Status:
-        status = self.manip.step()
-        if status is Status.RUNNING:
-            return status
-        self.reason = self.manip.reason
-        d = self.sim.data
-        p = d.xpos[self.tool.body]
+    def _placed(self, p) -> bool:
         sx, sy = self.team.layout.staging_slots[self.slot]
-        if status is Status.SUCCEEDED and math.hypot(p[0] - sx, p[1] - sy) < 0.05 and abs(p[2] - self.team.layout.table_z) < 0.01:
-            self.team.staged.append((self.tool, self.slot))
-            self.team.log.append(f"staged {self.tool.name} in slot {self.slot}")
-            return Status.SUCCEEDED
-        if status is Status.SUCCEEDED:
-            self.reason = f"{self.tool.name} did not end up in staging slot {self.slot}"
-            return Status.FAILED
-        return status
+        return math.hypot(p[0] - sx, p[1] - sy) < 0.05 and abs(p[2] - self.team.layout.table_z) < 0.01
 
+    def _placed_ok(self) -> None:
+        self.team.staged.append((self.tool, self.slot))
+        self.team.log.append(f"staged {self.tool.name} in slot {self.slot}")
+
+    def _misplaced(self) -> str:
+        return f"{self.tool.name} did not end up in staging slot {self.slot}"
 
 
 class _Passing(_ArmMacro):
     """Pass-to-M(i): hand the first staged tool to TurtleBot i's basket, or put it back."""
 
     def __init__(self, team: WarehouseTeam, tool: ToolInfo, slot: int, i: int) -> None:
-        super().__init__(team.sim)
-        self.team, self.tool, self.slot, self.i = team, tool, slot, i
-        self.manip = team.manip
+        super().__init__(team, tool)
+        self.slot, self.i = slot, i
 
-    def _start(self, goal) -> Status | None:
-        self.waiting_at_start = self.team.at_spot(self.i)
-        self.manip.start(goal, self.budget)
-        return None if self.manip.status is Status.RUNNING else self.fail(self.manip.reason)
+    def _placed(self, p) -> bool:
+        return self.team.bots[self.i].in_basket(p)
 
-    def _step(self) -> Status:
-        status = self.manip.step()
-        if status is Status.RUNNING:
-            return status
-        self.reason = self.manip.reason
+    def _placed_ok(self) -> None:
         team = self.team
-        bot = team.bots[self.i]
-        if status is Status.SUCCEEDED and bot.in_basket(self.sim.data.xpos[self.tool.body]):
-            team.staged = [(t, s) for t, s in team.staged if t is not self.tool]
-            team.log.append(f"passed {self.tool.name} to turtlebot_{self.i}")
-            return Status.SUCCEEDED
-        if status is Status.SUCCEEDED:
-            self.reason = f"{self.tool.name} is not in turtlebot_{self.i}'s basket"
-            return Status.FAILED
-        return status
+        team.staged = [(t, s) for t, s in team.staged if t is not self.tool]
+        team.log.append(f"passed {self.tool.name} to turtlebot_{self.i}")
 
+    def _misplaced(self) -> str:
+        return f"{self.tool.name} is not in turtlebot_{self.i}'s basket"
 
 
 class _EmptyPass(Controller):
