@@ -57,24 +57,24 @@ class MacCenQ(ValueBasedLearner):
 
     def train_step(self, beta: float) -> dict[str, float]:
         episodes, windows = self.sample()
-        h, batch, allowed = centralized_batch(episodes, windows, self.spec, self.config.conditional)
+        h, batch, allowed, _ = centralized_batch(episodes, windows, self.spec, self.config.conditional)
         q_target_next = self.modules["q_target"](h)[:, 1:].detach()
         return {"q_loss": self._optimize("q", double_q_loss(self.q_net(h), q_target_next, batch, allowed, beta))}
 
 
-def centralized_batch(episodes: list[Episode], windows: list[Window], spec: EnvSpec, conditional: bool,
-                      stops: list[int] | None = None):
+def centralized_batch(episodes: list[Episode], windows: list[Window], spec: EnvSpec, conditional: bool):
     """Mac-JERTs inside each window, the joint histories they need, and the conditional next-action masks.
 
-    The joint history of a window runs over decision points ``first … stop``
-    (``stop`` defaults to ``last + 1``, the end of the window's last transition).
+    The kept joint transitions of a window are consecutive, so the joint
+    history runs over the decision points from the first one's start to the
+    last one's end.
     """
     transitions = [within(mac_jerts(ep), w, ep) for ep, w in zip(episodes, windows)]
     batch = TransitionBatch.of(transitions, spec.gamma, spec.n_actions)
-    stops = stops or [w.last + 1 for w in windows]
-    h = pad([joint_observations(ep)[w.first: stop + 1] for ep, w, stop in zip(episodes, windows, stops)])
+    h = pad([joint_observations(ep)[t.start[0]: t.end[-1] + 1] if len(t) else joint_observations(ep)[:0]
+             for ep, t in zip(episodes, transitions)])
     allowed = None
     if conditional:
         allowed = pad([next_point_masks(ep, t, spec.n_actions).numpy() for ep, t in zip(episodes, transitions)],
                       value=True, dtype=torch.bool)
-    return h, batch, allowed
+    return h, batch, allowed, transitions

@@ -25,7 +25,7 @@ import torch
 from learners.actor_critic import TransitionBatch
 from learners.actors import CentralizedController, DecentralizedController, conditional_mask, greedy_head
 from learners.base import EnvSpec
-from learners.buffers import Episode, Transitions, joint_observations, mac_certs, pad
+from learners.buffers import Episode, Transitions, mac_certs, pad
 from learners.mac_cen_q import centralized_batch
 from learners.networks import RecurrentNet
 from learners.value_based import QConfig, ValueBasedLearner, Window, double_q_loss, within
@@ -78,26 +78,22 @@ class MacDecDDRQN(ValueBasedLearner):
 
     def train_centralized(self, episodes: list[Episode], windows: list[Window]) -> dict[str, float]:
         """The Mac-Cen-Q step (no hysteresis on the centralized Q)."""
-        h, batch, allowed = centralized_batch(episodes, windows, self.spec, self.config.conditional)
+        h, batch, allowed, _ = centralized_batch(episodes, windows, self.spec, self.config.conditional)
         q_target_next = self.modules["cen_q_target"](h)[:, 1:].detach()
         return {"cen_q_loss": self._optimize("cen_q", double_q_loss(self.cen_q(h), q_target_next, batch, allowed, 1.0))}
 
     def train_decentralized(self, episodes: list[Episode], windows: list[Window], beta: float) -> dict[str, float]:
-        per_agent = [[within(mac_certs(ep, i), w, ep) for ep, w in zip(episodes, windows)]
-                     for i in range(self.spec.n_agents)]
-        # the centralized Q over each window's joint history, up to where the agents' last macro-actions end
-        stops = []
-        for b, w in enumerate(windows):
-            ends = [int(agent[b].end[-1]) for agent in per_agent if len(agent[b])]
-            stops.append(max([w.last + 1, *ends]))
-        h_joint = pad([joint_observations(ep)[w.first: stop + 1] for ep, w, stop in zip(episodes, windows, stops)])
+        # the centralized Q over each window's joint history (an agent's transition ending in the
+        # window ends at one of the window's joint decision points)
+        h_joint, _, _, joint = centralized_batch(episodes, windows, self.spec, False)
+        first = [int(t.start[0]) if len(t) else 0 for t in joint]
         with torch.no_grad():
             cen_q = self.cen_q(h_joint)
         stats = {}
         for i, q_net in enumerate(self.dec_q):
-            transitions = per_agent[i]
+            transitions = [within(mac_certs(ep, i), w, ep) for ep, w in zip(episodes, windows)]
             batch = TransitionBatch.of(transitions, self.spec.gamma)
-            next_action = self._centralized_choice(cen_q, episodes, windows, transitions, i)
+            next_action = self._centralized_choice(cen_q, episodes, first, transitions, i)
             points = [np.append(t.start, t.end[-1:]) for t in transitions]
             h = pad([ep.obs[i][p] for ep, p in zip(episodes, points)])
             q_target_next = self.modules[f"q_{i}_target"](h)[:, 1:].detach()
@@ -105,13 +101,16 @@ class MacDecDDRQN(ValueBasedLearner):
             stats[f"q_loss_{i}"] = self._optimize(f"q_{i}", loss)
         return stats
 
-    def _centralized_choice(self, cen_q: torch.Tensor, episodes: list[Episode], windows: list[Window],
+    def _centralized_choice(self, cen_q: torch.Tensor, episodes: list[Episode], first: list[int],
                             transitions: list[Transitions], agent: int) -> torch.Tensor:
-        """(B, L): agent's part of argmax Q_phi(h', m' | m^undone) at the end of each of its transitions."""
+        """(B, L): agent's part of argmax Q_phi(h', m' | m^undone) at the end of each of its transitions.
+
+        ``cen_q[b, j]`` is the centralized Q at joint decision point ``first[b] + j``.
+        """
         rows = []
-        for b, (ep, w, t) in enumerate(zip(episodes, windows, transitions)):
+        for b, (ep, t) in enumerate(zip(episodes, transitions)):
             end = t.end
-            q = cen_q[b, end - w.first].numpy()
+            q = cen_q[b, end - first[b]].numpy()
             if self.config.conditional:
                 allowed = conditional_mask(ep.ready[end], ep.macro[end - 1], self.spec.n_actions)
                 q = np.where(allowed, q, -np.inf)

@@ -2,10 +2,10 @@
 
 Finished episodes go into a replay buffer (bounded in episodes and/or ticks).
 Every ``train_every_ticks`` collected ticks ("Train freq (step)") the learner
-samples ``batch_size`` episodes and, from each, either the whole episode or a
-window of ``trace_ticks`` ticks ("Trace length") whose histories start fresh
-at the window, squeezes them (Mac-CERTs or Mac-JERTs) and takes one step on
-the double-DQN loss
+samples ``batch_size`` whole episodes or traces of ``trace_ticks`` ticks
+("Trace length"; histories start fresh at a trace's first transition),
+squeezes them (Mac-CERTs or Mac-JERTs) and takes one step on the double-DQN
+loss
 
     y = r^c + gamma^tau Q^-(h', argmax_m' Q(h', m'))    (0 after the terminal state)
     L = mean( max(beta * delta, delta)^2 ),  delta = y - Q(h, m)
@@ -71,9 +71,6 @@ class EpisodeReplay:
                 or (self.max_ticks and self.ticks > self.max_ticks)):
             self.ticks -= int(self.episodes.popleft().tick[-1])
 
-    def sample(self, n: int, rng: np.random.Generator) -> list[Episode]:
-        return [self.episodes[i] for i in rng.integers(len(self.episodes), size=n)]
-
     def state_dict(self) -> list[dict]:
         return [episode_state(e) for e in self.episodes]
 
@@ -86,29 +83,41 @@ class EpisodeReplay:
 
 @dataclass(frozen=True)
 class Window:
-    """Joint transitions ``first … last`` (decision-point indices) of one sampled episode."""
+    """Ticks ``first_tick … last_tick`` of one sampled episode (whole episode: 0 … its last tick)."""
 
-    first: int
-    last: int
+    first_tick: int
+    last_tick: int
 
 
-def sample_window(episode: Episode, trace_ticks: int, rng: np.random.Generator) -> Window:
-    """The whole episode, or the joint transitions that begin within a random span of ``trace_ticks`` ticks."""
-    T = episode.length
+def sample_episodes(replay: EpisodeReplay, n: int, trace_ticks: int,
+                    rng: np.random.Generator) -> tuple[list[Episode], list[Window]]:
+    """``n`` episodes (whole), or ``n`` traces of ``trace_ticks`` ticks, drawn uniformly from the replay.
+
+    Traces follow the reference's trace replay: an episode of ``T`` ticks holds
+    ``T + L - 1`` traces of ``L`` ticks — the windows ending at each of its
+    ticks and the end-padded windows starting at its last ticks — so an
+    episode's opening (whose history starts at the reset) is well represented.
+    """
+    episodes = list(replay.episodes)
     if trace_ticks <= 0:
-        return Window(0, T - 1)
-    t0 = int(rng.integers(int(episode.tick[-1])))
-    starts = episode.tick[:-1]
-    inside = np.flatnonzero((starts >= t0) & (starts < t0 + trace_ticks))
-    if len(inside) == 0:  # t0 falls inside one long joint macro-action: take that one
-        k = int(np.searchsorted(starts, t0, side="right")) - 1
-        return Window(k, k)
-    return Window(int(inside[0]), int(inside[-1]))
+        chosen = [episodes[i] for i in rng.integers(len(episodes), size=n)]
+        return chosen, [Window(0, int(e.tick[-1]) - 1) for e in chosen]
+    counts = np.array([int(e.tick[-1]) + trace_ticks - 1 for e in episodes], dtype=np.float64)
+    chosen = [episodes[i] for i in rng.choice(len(episodes), size=n, p=counts / counts.sum())]
+    windows = []
+    for e in chosen:
+        i = int(rng.integers(int(e.tick[-1]) + trace_ticks - 1))
+        windows.append(Window(max(0, i - trace_ticks + 1), min(int(e.tick[-1]) - 1, i)))
+    return chosen, windows
 
 
 def within(transitions: Transitions, window: Window, episode: Episode) -> Transitions:
-    """The transitions that begin inside the window; ``terminal`` only if the episode's end is kept."""
-    keep = (transitions.start >= window.first) & (transitions.start <= window.last)
+    """The transitions that end inside the window (their last tick in it), as the reference squeezes a trace.
+
+    ``terminal`` only if the kept transitions reach the episode's end.
+    """
+    last_tick = episode.tick[transitions.end] - 1
+    keep = (last_tick >= window.first_tick) & (last_tick <= window.last_tick)
     ends_episode = bool(keep.any()) and int(transitions.end[keep][-1]) == episode.length
     return Transitions(
         start=transitions.start[keep], end=transitions.end[keep], action=transitions.action[keep],
@@ -186,8 +195,7 @@ class ValueBasedLearner:
 
     def sample(self, replay: str = "main") -> tuple[list[Episode], list[Window]]:
         """A mini-batch of episodes from a replay, each with the window it is trained on."""
-        episodes = self.replays[replay].sample(self.config.batch_size, self.rng)
-        return episodes, [sample_window(e, self.config.trace_ticks, self.rng) for e in episodes]
+        return sample_episodes(self.replays[replay], self.config.batch_size, self.config.trace_ticks, self.rng)
 
     def store(self, episodes: list[Episode]) -> None:
         for ep in episodes:

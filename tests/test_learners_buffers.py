@@ -12,7 +12,7 @@ from learners.mac_cen_q import next_point_masks
 from learners.networks import RecurrentNet
 from learners.runner import run_episodes
 from learners.targets import lambda_returns, n_step_returns
-from learners.value_based import sample_window, within
+from learners.value_based import EpisodeReplay, Window, sample_episodes, within
 from twin.core import SUCCEEDED, Domain
 from twin.env import MacroParallelEnv
 
@@ -207,14 +207,26 @@ def test_acting_memory_follows_the_histories_the_learner_trains_on(centralized):
                 assert logits.argmax(-1).tolist() == t.action.tolist()
 
 
-def test_sampled_windows_keep_the_transitions_that_begin_inside():
+def test_traces_keep_the_transitions_that_end_inside_them():
+    ep, _ = hand_worked_episode()          # decision points at ticks 0, 1, 2, 4: steps 0 … 3
+    kept = {}
+    for step in range(4):
+        w = Window(step, step)
+        kept[step] = (within(mac_jerts(ep), w, ep).start.tolist(), within(mac_certs(ep, 0), w, ep).start.tolist(),
+                      within(mac_certs(ep, 1), w, ep).start.tolist())
+    assert kept == {0: ([0], [], [0]), 1: ([1], [0], []), 2: ([], [], []), 3: ([2], [2], [1])}
+    last = within(mac_certs(ep, 1), Window(3, 3), ep)
+    assert last.terminal and not within(mac_certs(ep, 1), Window(0, 0), ep).terminal
+
+
+def test_traces_are_drawn_like_the_reference_trace_replay():
     ep, _ = hand_worked_episode()
-    rng = np.random.default_rng(0)
-    whole = sample_window(ep, 0, rng)
-    assert (whole.first, whole.last) == (0, 2)
-    for _ in range(20):
-        w = sample_window(ep, 1, rng)                  # one tick: exactly one joint transition
-        assert w.first == w.last
-        b = within(mac_certs(ep, 1), w, ep)
-        assert len(b) <= 1 and all(w.first <= s <= w.last for s in b.start)
-        assert b.terminal == (len(b) == 1 and b.end[-1] == 3)
+    replay = EpisodeReplay(0, 0)
+    replay.add(ep)
+    _, whole = sample_episodes(replay, 3, 0, np.random.default_rng(0))
+    assert whole == [Window(0, 3)] * 3
+    _, windows = sample_episodes(replay, 5000, 2, np.random.default_rng(0))
+    counts = {w: windows.count(w) for w in set(windows)}
+    # 4 ticks hold 4 + 2 - 1 = 5 traces: front-padded, full and end-padded windows
+    assert set(counts) == {Window(0, 0), Window(0, 1), Window(1, 2), Window(2, 3), Window(3, 3)}
+    assert all(abs(c / 5000 - 0.2) < 0.03 for c in counts.values())
