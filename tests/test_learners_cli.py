@@ -10,7 +10,7 @@ from learners.registry import learner_names
 from twin.cli import main
 
 TINY = ["box-pushing", "-o", "grid=4", "-o", "primitive=True", "--episodes", "8", "--set", "eval_every=4",
-        "--set", "eval_episodes=2", "--no-progress"]
+        "--set", "eval_episodes=2", "--set", "episodes_per_train=4", "--envs", "4", "--no-progress"]
 
 
 def run(capsys, *argv):
@@ -32,6 +32,7 @@ def test_train_writes_log_config_and_checkpoint(trained):
     assert config["scenario"]["id"] == "box-pushing" and config["scenario"]["version"] == twin.make("box-pushing").version
     assert config["scenario"]["options"] == {"grid": 4, "primitive": True, "horizon": 20}
     assert config["run"]["episodes"] == 8 and config["overrides"]["eval_episodes"] == 2
+    assert config["overrides"]["envs"] == 4
     lines = (trained / "log.csv").read_text().splitlines()
     assert lines[0] == "episode,train_return,eval_return,eval_return_undiscounted,epsilon,wall_time"
     assert [line.split(",")[0] for line in lines[1:]] == ["0", "4", "8"]

@@ -12,7 +12,8 @@ from learners.runner import TrainSetup, train
 
 def quick_setup(learner):
     quick = preset(learner, "quick")
-    settings = {**quick.hyperparameters, "episodes": 48, "eval_every": 8, "checkpoint_every": 16}
+    settings = {**quick.hyperparameters, "episodes": 48, "eval_every": 8, "checkpoint_every": 16,
+                "episodes_per_train": 4, "envs": 4}
     run, config = build_configs(learner, settings)
     return TrainSetup(quick.scenario, quick.scenario_options, learner, run, config, seed=3)
 

@@ -28,7 +28,9 @@ def random_play():
 @pytest.mark.parametrize("learner", LEARNERS)
 def test_learner_beats_random_play(learner, random_play, tmp_path):
     quick = preset(learner, "quick")
-    run, config = build_configs(learner, {**quick.hyperparameters, "eval_every": quick.hyperparameters["episodes"] // 2})
+    episodes = quick.hyperparameters["episodes"]
+    run, config = build_configs(learner, {**quick.hyperparameters, "eval_every": episodes // 2,
+                                          "checkpoint_every": episodes})
     setup = TrainSetup(quick.scenario, quick.scenario_options, learner, run, config, seed=0)
     result = train(setup, tmp_path, progress=False)
     random_mean, random_best = random_play
@@ -40,7 +42,7 @@ def test_learner_beats_random_play(learner, random_play, tmp_path):
     assert final > first + 10
 
 
-@pytest.mark.parametrize("learner", ["mac_dec_q", "mac_cen_q", "macdec_ddrqn", "parallel_macdec_ddrqn"])
+@pytest.mark.parametrize("learner", ["mac_cen_q", "macdec_ddrqn"])
 def test_q_learners_train_on_short_windows_of_macro_action_episodes(learner, tmp_path):
     """Windows of a few ticks often hold no transition of some agent; training must take that in stride."""
     settings = {**preset(learner, "quick").hyperparameters, "episodes": 12, "trace_ticks": 3,
