@@ -22,13 +22,15 @@ class MacroParallelEnv(ParallelEnv):
 
     metadata = {"render_modes": [], "is_parallelizable": True}
 
-    def __init__(self, domain: Domain, scenario_id: str, version: str, options: dict[str, Any]) -> None:
+    def __init__(self, domain: Domain, scenario_id: str, version: str, options: dict[str, Any],
+                 fidelity: str = "abstract") -> None:
         self.domain = domain
+        self.fidelity = fidelity
         self.engine = MacroEngine(domain, horizon=options.get("horizon"))
         self.scenario_id = scenario_id
         self.version = version
         self.options = dict(options)
-        self.metadata = {**self.metadata, "name": scenario_id, "version": version}
+        self.metadata = {**self.metadata, "name": scenario_id, "version": version, "fidelity": fidelity}
         self.possible_agents = list(domain.agents)
         self.agents: list[str] = []
         self.render_mode = None

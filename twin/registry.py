@@ -6,11 +6,15 @@ names a module in :mod:`twin.domains`, which provides
 * ``VERSION`` — bumped whenever the domain's semantics change,
 * ``OPTIONS`` — the options it accepts, name → type,
 * ``build(scenario, options) -> Domain``,
-* optionally ``scripted_policy(domain) -> Policy``.
+* optionally ``scripted_policy(domain) -> Policy``,
+* optionally ``PHYSICS_MODULE`` — the module (same ``VERSION`` / ``OPTIONS`` /
+  ``build`` interface) of its ``fidelity="physics"`` twin, offered for the
+  scenario files that have a ``[physics]`` table.
 
 A scenario's reported version combines the domain's semantics version, the
 file's own version and a digest of the file, so it changes whenever either
-changes.
+changes; a physics scenario's version is ``physics-`` and its twin module's
+version in place of the domain's.
 """
 
 from __future__ import annotations
@@ -45,11 +49,35 @@ class Entry:
 
     @property
     def version(self) -> str:
-        return f"{self.module.VERSION}.{self.scenario.file_version}+{self.scenario.digest}"
+        return self.version_for("abstract")
 
     @property
     def options(self) -> dict[str, type]:
-        return {**self.module.OPTIONS, **COMMON_OPTIONS}
+        return self.options_for("abstract")
+
+    @property
+    def fidelities(self) -> tuple[str, ...]:
+        if getattr(self.module, "PHYSICS_MODULE", None) and "physics" in self.scenario.fields:
+            return ("abstract", "physics")
+        return ("abstract",)
+
+    def fidelity_module(self, fidelity: str) -> ModuleType:
+        """The module that builds this scenario at ``fidelity``."""
+        if fidelity not in FIDELITIES:
+            raise OptionError(f"unknown fidelity {fidelity!r}; choose one of {list(FIDELITIES)}")
+        if fidelity not in self.fidelities:
+            raise OptionError(
+                f"scenario {self.scenario.id!r} has no {fidelity!r} fidelity; it has {list(self.fidelities)}"
+            )
+        return self.module if fidelity == "abstract" else importlib.import_module(self.module.PHYSICS_MODULE)
+
+    def version_for(self, fidelity: str) -> str:
+        module = self.fidelity_module(fidelity)
+        prefix = "" if fidelity == "abstract" else f"{fidelity}-"
+        return f"{prefix}{module.VERSION}.{self.scenario.file_version}+{self.scenario.digest}"
+
+    def options_for(self, fidelity: str) -> dict[str, type]:
+        return {**self.fidelity_module(fidelity).OPTIONS, **COMMON_OPTIONS}
 
     def defaults(self) -> dict[str, Any]:
         fields = self.scenario.fields
@@ -97,14 +125,15 @@ def entry(scenario_id: str) -> Entry:
     return table[scenario_id]
 
 
-def resolve_options(item: Entry, options: dict[str, Any]) -> dict[str, Any]:
+def resolve_options(item: Entry, options: dict[str, Any], fidelity: str = "abstract") -> dict[str, Any]:
     """Scenario defaults overridden by ``options``, each checked against its type."""
-    accepted = item.options
+    accepted = item.options_for(fidelity)
     merged = {**item.defaults(), **options}
     for name, value in merged.items():
         if name not in accepted:
             raise OptionError(
-                f"scenario {item.scenario.id!r} takes no option {name!r}; it takes {sorted(accepted)}"
+                f"scenario {item.scenario.id!r} takes no option {name!r} at fidelity {fidelity!r}; "
+                f"it takes {sorted(accepted)}"
             )
         kind = accepted[name]
         if kind is float and isinstance(value, int) and not isinstance(value, bool):
@@ -122,13 +151,11 @@ def make(scenario_id: str, fidelity: str = "abstract", **options: Any):
     from twin.env import MacroParallelEnv
 
     item = entry(scenario_id)
-    if fidelity not in FIDELITIES:
-        raise OptionError(f"unknown fidelity {fidelity!r}; choose one of {list(FIDELITIES)}")
-    if fidelity != "abstract":
-        raise OptionError(f"scenario {scenario_id!r} has no {fidelity!r} fidelity yet; use fidelity='abstract'")
-    resolved = resolve_options(item, options)
+    module = item.fidelity_module(fidelity)
+    resolved = resolve_options(item, options, fidelity)
     horizon = resolved.pop("horizon", None)
-    domain = item.module.build(item.scenario, resolved)
     if horizon is not None and horizon < 1:
         raise OptionError(f"option 'horizon' must be at least 1, got {horizon}")
-    return MacroParallelEnv(domain, item.scenario.id, item.version, {**resolved, "horizon": horizon or domain.horizon})
+    domain = module.build(item.scenario, resolved)
+    return MacroParallelEnv(domain, item.scenario.id, item.version_for(fidelity),
+                            {**resolved, "horizon": horizon or domain.horizon}, fidelity=fidelity)

@@ -101,6 +101,7 @@ from twin.scenario import Fields, Scenario, ScenarioFileError
 
 VERSION = 1
 OPTIONS: dict[str, type] = {}
+PHYSICS_MODULE = "twin.domains.warehouse_twin"  # fidelity="physics" (twin/domains/warehouse_twin.py)
 
 NONE = -1  # "never reached a waypoint"
 
@@ -220,7 +221,7 @@ class Warehouse(Domain):
         n_humans = self.n_humans
         n_types = self.n_types
         tb_x, tb_y, tb_act = self.tb_x, self.tb_y, self.tb_act
-        h_left, h_step, h_obtained = self.h_left, self.h_step, self.h_obtained
+        h_step, h_obtained = self.h_step, self.h_obtained
         # 1. TurtleBots, in index order: motion, then delivery.
         for i in range(self.n_tbs):
             if status[i]:  # not RUNNING (only after the episode ended)
@@ -252,11 +253,7 @@ class Warehouse(Domain):
                 basket = self.basket[i]
                 if tool < n_types and basket[tool] > 0:
                     basket[tool] -= 1
-                    h_obtained[a] = True
-                    reward += self._r_delivery if h_left[a] > 0 else self._r_late_delivery
-                    if tool == n_types - 1:
-                        self.served[a] = True
-                        self.n_served += 1
+                    reward += self._hand_over(a)
         # 2. The Fetch (it sees the TurtleBots as moved this tick).
         f = self.fetch
         if not status[f]:
@@ -270,8 +267,23 @@ class Warehouse(Domain):
             if self.f_left <= 0:
                 reward += self._complete(a)
         # 3. Humans.
+        self._advance_humans()
+        return reward, self.n_served == n_humans
+
+    def _hand_over(self, h: int) -> float:
+        """Human h obtains the tool it needs next (already taken from a basket); return the reward."""
+        self.h_obtained[h] = True
+        if self.h_step[h] == self.n_types - 1:
+            self.served[h] = True
+            self.n_served += 1
+        return self._r_delivery if self.h_left[h] > 0 else self._r_late_delivery
+
+    def _advance_humans(self) -> None:
+        """One tick of every human's sub-task timer; a human with its tool starts the next sub-task."""
+        n_types = self.n_types
+        h_left, h_step, h_obtained = self.h_left, self.h_step, self.h_obtained
         h_finished = self.h_finished
-        for h in range(n_humans):
+        for h in range(self.n_humans):
             if h_finished[h]:
                 continue
             left = h_left[h] - 1
@@ -286,7 +298,6 @@ class Warehouse(Domain):
                     h_left[h] = self.subtask_ticks[h][step]
                     if step < n_types:
                         h_obtained[h] = False
-        return reward, self.n_served == n_humans
 
     def _waiting(self, i: int) -> bool:
         """TurtleBot i is on Go-Tool at its table spot and has waited at least one tick."""
@@ -319,6 +330,15 @@ class Warehouse(Domain):
             self.status[f] = FAILED
         return 0.0
 
+    def at_table_spot(self, i: int) -> bool:
+        """TurtleBot i stands on its table spot (the Fetch's observation bit)."""
+        spot = self.table_spots[i]
+        return self.tb_x[i] == spot[0] and self.tb_y[i] == spot[1]
+
+    def planning_copy(self) -> "Warehouse":
+        """A fresh abstract world with the same parameters, for planning by simulation."""
+        return copy.deepcopy(self)
+
     def _staged_counts(self) -> list[int]:
         counts = [0] * self.n_types
         for j in self.staged:
@@ -331,8 +351,7 @@ class Warehouse(Domain):
         if agent == self.fetch:
             obs[:k] = self._staged_counts()
             for i in range(self.n_tbs):
-                spot = self.table_spots[i]
-                if self.tb_x[i] == spot[0] and self.tb_y[i] == spot[1]:
+                if self.at_table_spot(i):
                     obs[k + i] = 1.0
             return obs
         wp = self.tb_wp[agent]
@@ -404,7 +423,8 @@ def _ticks(fields: Fields, name: str, length: int) -> list[int]:
     return [int(v) for v in values]
 
 
-def build(scenario: Scenario, options: dict) -> Warehouse:
+def parameters(scenario: Scenario) -> dict:
+    """The :class:`Warehouse` constructor's arguments, read and checked from a scenario file."""
     f = scenario.fields
     path = scenario.path
     world = f.section("map")
@@ -433,7 +453,7 @@ def build(scenario: Scenario, options: dict) -> Warehouse:
     rewards = {k: rew.number(k) for k in ("step", "delivery", "late_delivery_penalty", "failed_pass", "gamma")}
     if not 0.0 < rewards["gamma"] <= 1.0:
         raise ScenarioFileError(f"{path}: field 'rewards.gamma' must be in (0, 1], got {rewards['gamma']}")
-    return Warehouse(
+    return dict(
         map_size=(width, height),
         fetch_position=_point(fetch, "position"),
         workshops=workshops,
@@ -457,6 +477,10 @@ def build(scenario: Scenario, options: dict) -> Warehouse:
             "table_size": _point(table, "size"),
         },
     )
+
+
+def build(scenario: Scenario, options: dict) -> Warehouse:
+    return Warehouse(**parameters(scenario))
 
 
 # -- the scripted baseline ----------------------------------------------------------
@@ -526,7 +550,7 @@ class ScriptedPolicy:
 
         best, best_return = None, -math.inf
         for plan in self.candidate_plans():
-            world = copy.deepcopy(self.domain)
+            world = self.domain.planning_copy()
             engine = MacroEngine(world)
             trial = ScriptedPolicy(world, self.spare, self.hold, plan, choose_plan=False)
             decision = engine.reset(0)
@@ -626,7 +650,7 @@ class ScriptedPolicy:
                 actions[i] = self._turtlebot(i)
             if actions[i] != d.go_tool:
                 continue
-            if (d.tb_x[i], d.tb_y[i]) == d.table_spots[i]:
+            if d.at_table_spot(i):
                 if decision.ready[i] or d.tb_waited[i] >= 1:
                     waiting_next.append(i)
                 else:
@@ -665,7 +689,7 @@ class ScriptedPolicy:
         targets = []
         for k, cands in by_type.items():
             targets += sorted(cands, key=lambda c: c[1])[: d.basket[i][k]]
-        at_spot = (d.tb_x[i], d.tb_y[i]) == d.table_spots[i]
+        at_spot = d.at_table_spot(i)
         eta = self._tool_eta(i) if at_spot else math.inf
         for group in ([t for t in targets if t[0] == 0], [t for t in targets if t[0] > 0]):
             if not group:
