@@ -40,10 +40,17 @@ def cmd_list(args: argparse.Namespace) -> int:
         for i, agent in enumerate(domain.agents):
             print(f"    {agent}: obs {domain.obs_sizes[i]}, actions {len(domain.action_names[i])} "
                   f"[{', '.join(domain.action_names[i])}]")
-        print(f"    state {domain.state_size}; fidelities: abstract")
+        print(f"    state {domain.state_size}; fidelities: {', '.join(registry.entry(scenario_id).fidelities)}")
     from twin import robots
 
     print("robots (physics twin): " + ", ".join(f"{name} ({robots.get(name).kind})" for name in robots.names()))
+    for ep in sorted(entry_points(group=LISTING_GROUP), key=lambda e: e.name):
+        try:
+            lines = ep.load()()
+        except Exception as exc:  # a broken plugin must not hide the scenarios
+            print(f"twin: warning: listing plugin {ep.name!r} ({ep.value}) failed: {exc}", file=sys.stderr)
+            continue
+        print("\n".join(lines))
     return 0
 
 
@@ -123,6 +130,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 PLUGIN_GROUP = "twin.commands"
+# entry points naming a function that returns the lines other packages add to ``twin list`` (e.g. learners)
+LISTING_GROUP = "twin.listings"
 
 
 def _register_plugins(sub) -> None:
