@@ -1,0 +1,141 @@
+"""The macro-action books of B environments, as arrays (the kernels' MacroEngine).
+
+These are :class:`twin.core.MacroEngine`'s quantities for environment ``b`` in
+row ``b``, updated with the same floating-point operations in the same order,
+so a kernel that drives them reproduces the Python engine bit for bit:
+readiness, the ready agents' new macro-actions, and the span booking of the
+per-agent (Mac-CERTs) and joint (Mac-JERTs) discounted rewards.  A domain
+kernel's step loop is: :func:`begin` each agent (and start the ready ones'
+macro-actions in the domain), tick until :func:`span_over`, then
+:func:`close_span`.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from twin.core import NO_MACRO, RUNNING, SUCCEEDED
+
+
+class Books(NamedTuple):
+    t: np.ndarray                          # [B] ticks since reset
+    done: np.ndarray                       # [B] terminated or truncated
+    terminated: np.ndarray                 # [B]
+    truncated: np.ndarray                  # [B]
+    ready: np.ndarray                      # [B, n]
+    macro: np.ndarray                      # [B, n] current macro-action (NO_MACRO after reset)
+    status: np.ndarray                     # [B, n] the domain's status of it (twin.core codes)
+    agent_reward: np.ndarray               # [B, n] r^c_i of the current / just-ended macro-action
+    agent_discount: np.ndarray             # [B, n] gamma ** (ticks since it began)
+    agent_duration: np.ndarray             # [B, n] tau_i
+    joint_reward: np.ndarray               # [B] r^c since the previous decision point
+    joint_duration: np.ndarray             # [B]
+    reward: np.ndarray                     # [B] undiscounted team reward since then
+    episode_return: np.ndarray             # [B]
+    episode_discounted_return: np.ndarray  # [B]
+    episode_discount: np.ndarray           # [B] gamma ** t
+
+
+def new_books(num_envs: int, num_agents: int) -> Books:
+    b, n = num_envs, num_agents
+    return Books(
+        t=np.zeros(b, np.int64),
+        done=np.ones(b, np.bool_),
+        terminated=np.zeros(b, np.bool_),
+        truncated=np.zeros(b, np.bool_),
+        ready=np.ones((b, n), np.bool_),
+        macro=np.full((b, n), NO_MACRO, np.int64),
+        status=np.full((b, n), SUCCEEDED, np.int64),
+        agent_reward=np.zeros((b, n)),
+        agent_discount=np.ones((b, n)),
+        agent_duration=np.zeros((b, n), np.int64),
+        joint_reward=np.zeros(b),
+        joint_duration=np.zeros(b, np.int64),
+        reward=np.zeros(b),
+        episode_return=np.zeros(b),
+        episode_discounted_return=np.zeros(b),
+        episode_discount=np.ones(b),
+    )
+
+
+@njit(cache=True)
+def reset_books(books: Books, b: int) -> None:
+    """``MacroEngine.reset`` for environment b (before the domain's own reset)."""
+    books.t[b] = 0
+    books.done[b] = False
+    books.terminated[b] = False
+    books.truncated[b] = False
+    for i in range(books.ready.shape[1]):
+        books.ready[b, i] = True
+        books.macro[b, i] = NO_MACRO
+        books.status[b, i] = SUCCEEDED
+        books.agent_reward[b, i] = 0.0
+        books.agent_discount[b, i] = 1.0
+        books.agent_duration[b, i] = 0
+    books.joint_reward[b] = 0.0
+    books.joint_duration[b] = 0
+    books.reward[b] = 0.0
+    books.episode_return[b] = 0.0
+    books.episode_discounted_return[b] = 0.0
+    books.episode_discount[b] = 1.0
+
+
+@njit(cache=True)
+def idle(books: Books, b: int) -> None:
+    """A finished environment that is not reset: nothing happens, so its span is empty."""
+    books.joint_reward[b] = 0.0
+    books.joint_duration[b] = 0
+    books.reward[b] = 0.0
+
+
+@njit(cache=True)
+def begin(books: Books, b: int, i: int, action: int) -> bool:
+    """If agent i is ready, book its new macro-action and say so (the domain then starts it)."""
+    if not books.ready[b, i]:
+        return False
+    books.macro[b, i] = action
+    books.status[b, i] = RUNNING
+    books.agent_reward[b, i] = 0.0
+    books.agent_discount[b, i] = 1.0
+    books.agent_duration[b, i] = 0
+    return True
+
+
+@njit(cache=True)
+def span_over(books: Books, b: int, t: int, terminated: bool, horizon: int) -> bool:
+    """Whether the span of ticks ends here: the task ended, the horizon, or a macro-action ended."""
+    if terminated or t >= horizon:
+        return True
+    for i in range(books.status.shape[1]):
+        if books.status[b, i] != RUNNING:
+            return True
+    return False
+
+
+@njit(cache=True)
+def close_span(
+    books: Books, b: int, discounted: float, undiscounted: float, discount: float, t: int, terminated: bool,
+    horizon: int,
+) -> None:
+    """Book a span of ticks ending at tick t (``MacroEngine._advance`` after its loop)."""
+    span = t - books.t[b]
+    books.episode_discounted_return[b] += books.episode_discount[b] * discounted
+    books.episode_discount[b] *= discount
+    books.episode_return[b] += undiscounted
+    n = books.ready.shape[1]
+    for i in range(n):
+        books.agent_reward[b, i] += books.agent_discount[b, i] * discounted
+        books.agent_discount[b, i] *= discount
+        books.agent_duration[b, i] += span
+    books.t[b] = t
+    books.terminated[b] = terminated
+    books.truncated[b] = not terminated and t >= horizon
+    books.done[b] = books.terminated[b] or books.truncated[b]
+    for i in range(n):
+        books.ready[b, i] = books.done[b] or books.status[b, i] != RUNNING
+    books.joint_reward[b] = discounted
+    books.joint_duration[b] = span
+    books.reward[b] = undiscounted
