@@ -12,6 +12,11 @@ macro-action's index.  Entity paths:
 * ``macro/<agent>`` — the running macro-action index, one row per tick,
 * ``timeline/<agent>`` — start and end events.
 
+A physics-twin episode (a domain with an ``arena``) is drawn in 3-D instead
+(:mod:`twin.viz.scene3d`: ``world/...``, body poses every ``control_every``
+control periods, planned paths, IK targets, grasps and releases); rewards and
+timelines are the same.
+
 Timelines: ``tick`` counts ticks across all recorded episodes (so several
 episodes share one file without overlap), ``episode`` is the episode index
 and ``episode_tick`` the tick within the episode.  Data goes to disk as it is
@@ -30,8 +35,16 @@ from twin.env import MacroParallelEnv
 from twin.registry import entry
 
 
-def drawer_for(env: MacroParallelEnv):
-    """The drawing module of the scenario's domain (``twin.viz.<domain>``)."""
+def drawer_for(env: MacroParallelEnv, control_every: int = 1):
+    """What draws the scene: the 3-D twin drawer for a physics-twin domain, else ``twin.viz.<domain>`` (2-D).
+
+    A drawer has ``draw_static(stream, domain)`` and ``draw(stream, domain, engine)``; one that follows
+    the physics between ticks also has ``attach(stream)`` and ``detach()``.
+    """
+    if hasattr(env.domain, "arena"):
+        from twin.viz.scene3d import TwinDrawer
+
+        return TwinDrawer(env.domain, control_every)
     domain_module = entry(env.scenario_id).scenario.domain
     return importlib.import_module(f"twin.viz.{domain_module}")
 
@@ -39,10 +52,10 @@ def drawer_for(env: MacroParallelEnv):
 class EpisodeRecorder:
     """Writes the episodes of one environment to a rerun recording file."""
 
-    def __init__(self, path: str | Path, env: MacroParallelEnv) -> None:
+    def __init__(self, path: str | Path, env: MacroParallelEnv, control_every: int = 1) -> None:
         self.path = Path(path)
         self.env = env
-        self.drawer = drawer_for(env)
+        self.drawer = drawer_for(env, control_every)
         self.stream = rr.RecordingStream("macro-twin", recording_id=f"{env.scenario_id}-{self.path.stem}")
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.stream.save(str(self.path))
@@ -56,10 +69,14 @@ class EpisodeRecorder:
     def attach(self) -> None:
         if self not in self.env.engine.observers:
             self.env.engine.observers.append(self)
+        if hasattr(self.drawer, "attach"):
+            self.drawer.attach(self.stream)
 
     def detach(self) -> None:
         if self in self.env.engine.observers:
             self.env.engine.observers.remove(self)
+        if hasattr(self.drawer, "detach"):
+            self.drawer.detach()
 
     def _set_time(self, engine: MacroEngine) -> None:
         self.stream.set_time("tick", sequence=self.tick)
