@@ -113,6 +113,10 @@ class Gravity:
     def q(self) -> np.ndarray:
         return self.arm.data.qpos[self.qadr]
 
+    def forget(self) -> None:
+        """Drop the cached posture (after a reset), so the same state always gives the same torques."""
+        self._last_q = self._last_g = None
+
     def __call__(self, q: np.ndarray | None = None) -> np.ndarray:
         if q is not None:
             return pin.computeGeneralizedGravity(self.model, self.data, q)[self.arm_index].copy()
@@ -320,12 +324,14 @@ class Manipulator(Controller):
         obstacles: list[tuple[np.ndarray, np.ndarray]] = (),
         welds: dict[int, int] | None = None,
         reach: float | None = None,
+        ik: ArmIK | None = None,
     ) -> None:
         super().__init__(sim)
         self.arm = arm
         self.ik_every = max(1, round(self.ik_period / sim.control_dt))
         self.gravity = gravity_for(arm, mjcf_path)
-        self.ik = ArmIK(arm, mjcf_path, obstacles)
+        # the IK model is reset at every start: one built for this arm and obstacles may be reused (it is slow to build)
+        self.ik = ik or ArmIK(arm, mjcf_path, obstacles)
         self.welds = dict(welds or {})  # tool body -> weld equality id
         self.weld_body = int(arm.model.site_bodyid[arm.ee])
         self.reach = reach

@@ -58,7 +58,7 @@ import math  # noqa: E402
 import numpy as np  # noqa: E402
 
 from controllers.handles import Arm, MobileBase  # noqa: E402
-from controllers.manipulation import Manipulator, PickPlace, Place  # noqa: E402
+from controllers.manipulation import ArmIK, Manipulator, PickPlace, Place  # noqa: E402
 from controllers.navigation import Navigator  # noqa: E402
 from controllers.protocol import Controller, Sim, Status  # noqa: E402
 
@@ -166,6 +166,7 @@ class WarehouseTeam:
         budget_factor: float = 3.0,
         seed: int = 0,
         arm_reach: float = 1.0,
+        ik: ArmIK | None = None,
     ) -> None:
         self.sim, self.layout, self.bots, self.arm = sim, layout, bots, arm
         self.n_bots = m = len(bots)
@@ -178,7 +179,7 @@ class WarehouseTeam:
         m_ = arm.model
         top = layout.table_geom
         obstacles = [(np.array(m_.geom_pos[top]) + np.array(sim.data.xpos[m_.geom_bodyid[top]]), np.array(m_.geom_size[top]))]
-        self.manip = Manipulator(sim, arm, arm_mjcf, obstacles, welds=welds, reach=arm_reach)
+        self.manip = Manipulator(sim, arm, arm_mjcf, obstacles, welds=welds, reach=arm_reach, ik=ik)
         self.manip.sync()
         self._hold_arm = self.manip.hold
         self.navs = []
@@ -193,6 +194,8 @@ class WarehouseTeam:
         self.staged: list[tuple[ToolInfo, int]] = []  # (tool, slot), first staged first
         self.pass_target: int | None = None
         self._tool_bodies = np.array([t.body for t in layout.tools], dtype=int)
+        self._tool_trees = np.array([m_.body_treeid[t.body] for t in layout.tools], dtype=int)
+        self._tool_dofs = np.array([m_.jnt_dofadr[t.joint] for t in layout.tools], dtype=int)
         self.log: list[str] = []
 
     # -- indices ---------------------------------------------------------------------------------
@@ -386,8 +389,25 @@ class WarehouseTeam:
                 out.append(Status.SUCCEEDED)
                 continue
             out.append(ctrl.step())
+        self._wake_carried_tools()
         self.sim.advance()
         return out
+
+    def _wake_carried_tools(self) -> None:
+        """A tool in a basket must ride along: wake any that fell asleep on an awake robot.
+
+        (A tool resting still in a robot turning on the spot may fall asleep; asleep, it
+        would stay hanging in the air when the robot drives off.)
+        """
+        d = self.sim.data
+        asleep = d.tree_awake[self._tool_trees] == 0
+        if not asleep.any():
+            return
+        bodies, dofs = self._tool_bodies[asleep], self._tool_dofs[asleep]
+        for bot in self.bots:
+            if d.tree_awake[bot.tree]:
+                inside = bot.in_basket_many(d.xpos[bodies])
+                d.qvel[dofs[inside] + 2] += 1e-6  # a nudge wakes the tool (as MobileBase.command wakes its robot)
 
     def status(self, agent: int) -> Status:
         c = self.controllers[agent]

@@ -110,3 +110,17 @@ def test_control_listeners_run_every_control_period(twin_a):
         twin_a.domain.control_listeners.clear()
     assert len(calls) == twin_a.domain.team.tick_control
     assert calls == sorted(calls) and len(set(calls)) == len(calls)
+
+
+def test_the_same_seed_repeats_the_episode_in_one_env(twin_a):
+    def trajectory(seed):
+        twin_a.reset(seed=seed)
+        out = []
+        for k in range(4):
+            obs, rewards, terms, truncs, infos = twin_a.step({"turtlebot_0": 0, "turtlebot_1": 2, "fetch": 4})
+            out.append(twin_a.state().tolist())
+        return out
+
+    first = trajectory(3)
+    trajectory(4)
+    assert trajectory(3) == first

@@ -381,8 +381,9 @@ class Arena:
         m.eq_active0[:] = 0
         d.eq_active[:] = 0
         mujoco.mj_forward(m, d)
-        from controllers.manipulation import gravity_hold
+        from controllers.manipulation import gravity_for, gravity_hold
 
+        gravity_for(arm, self.arm_spec.mjcf_path).forget()
         hold = gravity_hold(self.sim, arm, self.arm_spec.mjcf_path)
         for _ in range(max(1, round(settle / self.sim.control_dt))):
             hold()

@@ -94,7 +94,7 @@ class WarehouseTwin(Warehouse):
         super().reset()
         seed = self.rng.getrandbits(31)
         self.arena.reset(np.random.default_rng(seed), jitter=TOOL_JITTER, yaw_jitter=TOOL_YAW_JITTER)
-        self.team = self.arena.team(seed=seed % 1_000_003)
+        self.team = self.arena.team(seed=seed % 1_000_003, ik=self.team.manip.ik if self.team else None)
         self.fault = None
         self.log = []
         self.with_humans: dict[str, int] = {}  # tool name -> the human who took it
