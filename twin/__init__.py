@@ -2,5 +2,6 @@
 
 from twin.core import Decision, Domain, MacroEngine
 from twin.registry import make, scenario_ids
+from twin.vector import make_vector
 
-__all__ = ["Decision", "Domain", "MacroEngine", "make", "scenario_ids"]
+__all__ = ["Decision", "Domain", "MacroEngine", "make", "make_vector", "scenario_ids"]

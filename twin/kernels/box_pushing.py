@@ -17,7 +17,7 @@ from numba import njit
 from twin.core import FAILED, RUNNING, SUCCEEDED
 from twin.domains.box_pushing import BB, FORWARD, PUSH, STAY, TURN_LEFT, TURN_RIGHT, BoxPushing
 from twin.kernels import engine
-from twin.kernels.engine import Books
+from twin.kernels.engine import Books, helper
 
 STEP = np.array([[0, 1], [1, 0], [0, -1], [-1, 0]], np.int64)
 N_AGENTS = 2
@@ -70,7 +70,7 @@ def new_world(num_envs: int, params: Params) -> World:
 # -- geometry ---------------------------------------------------------------------
 
 
-@njit(cache=True)
+@helper
 def _box_at(w: World, b: int, col: int, row: int) -> int:
     for k in range(3):
         bc, br = w.boxes[b, k, 0], w.boxes[b, k, 1]
@@ -79,17 +79,17 @@ def _box_at(w: World, b: int, col: int, row: int) -> int:
     return -1
 
 
-@njit(cache=True)
+@helper
 def _inside(p: Params, col: int, row: int) -> bool:
     return 0 <= col < p.grid and 0 <= row < p.grid
 
 
-@njit(cache=True)
+@helper
 def _at(w: World, b: int, i: int, col: int, row: int) -> bool:
     return w.pos[b, i, 0] == col and w.pos[b, i, 1] == row
 
 
-@njit(cache=True)
+@helper
 def _at_big_box_waypoints(w: World, b: int) -> bool:
     """Both agents face north on the two cells below the big box (one each)."""
     if w.ori[b, 0] != 0 or w.ori[b, 1] != 0:
@@ -103,7 +103,7 @@ def _at_big_box_waypoints(w: World, b: int) -> bool:
 # -- one agent's primitive effects ------------------------------------------------------
 
 
-@njit(cache=True)
+@helper
 def _forward(p: Params, w: World, b: int, i: int) -> tuple[float, bool]:
     """Move one cell forward, pushing a small box north; (penalty, bumped)."""
     o = w.ori[b, i]
@@ -120,12 +120,12 @@ def _forward(p: Params, w: World, b: int, i: int) -> tuple[float, bool]:
     return 0.0, False
 
 
-@njit(cache=True)
+@helper
 def _turn(w: World, b: int, i: int, action_turn: int) -> None:
     w.ori[b, i] = (w.ori[b, i] + (3 if action_turn == TURN_LEFT else 1)) % 4
 
 
-@njit(cache=True)
+@helper
 def _move_towards(p: Params, w: World, b: int, i: int, goal_col: int, goal_row: int) -> bool:
     """One tick of greedy navigation; True when at the goal facing north."""
     col, row = w.pos[b, i, 0], w.pos[b, i, 1]
@@ -153,7 +153,7 @@ def _move_towards(p: Params, w: World, b: int, i: int, goal_col: int, goal_row: 
     return _at(w, b, i, goal_col, goal_row) and w.ori[b, i] == 0
 
 
-@njit(cache=True)
+@helper
 def _macro_tick(p: Params, w: World, status: np.ndarray, b: int, i: int, action: int) -> float:
     if action < PUSH:
         if _move_towards(p, w, b, i, p.waypoints[action, 0], p.waypoints[action, 1]):
@@ -184,7 +184,7 @@ def _macro_tick(p: Params, w: World, status: np.ndarray, b: int, i: int, action:
 # -- the domain hooks, per environment ------------------------------------------------------
 
 
-@njit(cache=True)
+@helper
 def _reset_world(p: Params, w: World, b: int) -> None:
     for i in range(N_AGENTS):
         w.pos[b, i, 0] = p.starts[i, 0]
@@ -198,7 +198,7 @@ def _reset_world(p: Params, w: World, b: int) -> None:
     w.joint_push[b] = False
 
 
-@njit(cache=True)
+@helper
 def _tick(p: Params, w: World, status: np.ndarray, b: int) -> tuple[float, bool]:
     reward = p.r_step
     pushing = FORWARD if p.primitive else PUSH
@@ -235,7 +235,7 @@ def _tick(p: Params, w: World, status: np.ndarray, b: int) -> tuple[float, bool]
     return reward, arrived
 
 
-@njit(cache=True)
+@helper
 def _observe(p: Params, w: World, b: int, i: int, out: np.ndarray) -> None:
     o = w.ori[b, i]
     col, row = w.pos[b, i, 0] + p.step[o, 0], w.pos[b, i, 1] + p.step[o, 1]
@@ -251,7 +251,7 @@ def _observe(p: Params, w: World, b: int, i: int, out: np.ndarray) -> None:
     out[4] = mate
 
 
-@njit(cache=True)
+@helper
 def _write_state(p: Params, w: World, b: int, out: np.ndarray) -> None:
     n = p.grid
     for i in range(N_AGENTS):
@@ -268,7 +268,7 @@ def _write_state(p: Params, w: World, b: int, out: np.ndarray) -> None:
 # -- batched entry points -----------------------------------------------------------------
 
 
-@njit(cache=True)
+@helper
 def _reset_env(p: Params, w: World, books: Books, obs: np.ndarray, state: np.ndarray, b: int) -> None:
     engine.reset_books(books, b)
     _reset_world(p, w, b)

@@ -19,6 +19,9 @@ from numba import njit
 
 from twin.core import NO_MACRO, RUNNING, SUCCEEDED
 
+helper = njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+"""Compiles a function only other kernels call: skipping its Python wrapper halves compile time."""
+
 
 class Books(NamedTuple):
     t: np.ndarray                          # [B] ticks since reset
@@ -61,7 +64,7 @@ def new_books(num_envs: int, num_agents: int) -> Books:
     )
 
 
-@njit(cache=True)
+@helper
 def reset_books(books: Books, b: int) -> None:
     """``MacroEngine.reset`` for environment b (before the domain's own reset)."""
     books.t[b] = 0
@@ -83,7 +86,7 @@ def reset_books(books: Books, b: int) -> None:
     books.episode_discount[b] = 1.0
 
 
-@njit(cache=True)
+@helper
 def idle(books: Books, b: int) -> None:
     """A finished environment that is not reset: nothing happens, so its span is empty."""
     books.joint_reward[b] = 0.0
@@ -91,7 +94,7 @@ def idle(books: Books, b: int) -> None:
     books.reward[b] = 0.0
 
 
-@njit(cache=True)
+@helper
 def begin(books: Books, b: int, i: int, action: int) -> bool:
     """If agent i is ready, book its new macro-action and say so (the domain then starts it)."""
     if not books.ready[b, i]:
@@ -104,7 +107,7 @@ def begin(books: Books, b: int, i: int, action: int) -> bool:
     return True
 
 
-@njit(cache=True)
+@helper
 def span_over(books: Books, b: int, t: int, terminated: bool, horizon: int) -> bool:
     """Whether the span of ticks ends here: the task ended, the horizon, or a macro-action ended."""
     if terminated or t >= horizon:
@@ -115,7 +118,7 @@ def span_over(books: Books, b: int, t: int, terminated: bool, horizon: int) -> b
     return False
 
 
-@njit(cache=True)
+@helper
 def close_span(
     books: Books, b: int, discounted: float, undiscounted: float, discount: float, t: int, terminated: bool,
     horizon: int,

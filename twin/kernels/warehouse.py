@@ -20,7 +20,7 @@ from numba import njit
 from twin.core import FAILED, RUNNING, SUCCEEDED, TIMED_OUT
 from twin.domains.warehouse import NONE, Warehouse
 from twin.kernels import engine
-from twin.kernels.engine import Books
+from twin.kernels.engine import Books, helper
 from twin.kernels.rounding import python_round
 
 
@@ -107,7 +107,7 @@ def new_world(num_envs: int, params: Params) -> World:
 # -- the domain hooks, per environment ---------------------------------------------------
 
 
-@njit(cache=True)
+@helper
 def _reset_world(p: Params, w: World, b: int) -> None:
     for i in range(p.n_tbs):
         w.tb_x[b, i] = p.starts[i, 0]
@@ -130,7 +130,7 @@ def _reset_world(p: Params, w: World, b: int) -> None:
     w.n_served[b] = 0
 
 
-@njit(cache=True)
+@helper
 def _start(p: Params, w: World, b: int, agent: int, action: int) -> None:
     if agent == p.n_tbs:
         w.f_act[b] = action
@@ -140,13 +140,13 @@ def _start(p: Params, w: World, b: int, agent: int, action: int) -> None:
         w.tb_waited[b, agent] = 0
 
 
-@njit(cache=True)
+@helper
 def _waiting(p: Params, w: World, b: int, i: int) -> bool:
     """TurtleBot i is on Go-Tool at its table spot and has waited at least one tick."""
     return w.tb_act[b, i] == p.go_tool and w.tb_wp[b, i] == p.table_index and w.tb_waited[b, i] >= 1
 
 
-@njit(cache=True)
+@helper
 def _complete(p: Params, w: World, status: np.ndarray, b: int, a: int) -> float:
     """End the Fetch's macro-action ``a``; return its reward."""
     f = p.n_tbs
@@ -180,7 +180,7 @@ def _complete(p: Params, w: World, status: np.ndarray, b: int, a: int) -> float:
     return 0.0
 
 
-@njit(cache=True)
+@helper
 def _tick(p: Params, w: World, status: np.ndarray, b: int) -> tuple[float, bool]:
     reward = p.r_step
     # 1. TurtleBots, in index order: motion, then delivery.
@@ -247,7 +247,7 @@ def _tick(p: Params, w: World, status: np.ndarray, b: int) -> tuple[float, bool]
     return reward, w.n_served[b] == p.n_humans
 
 
-@njit(cache=True)
+@helper
 def _observe(p: Params, w: World, b: int, agent: int, out: np.ndarray) -> None:
     out[:] = 0.0
     k = p.n_types
@@ -274,7 +274,7 @@ def _observe(p: Params, w: World, b: int, agent: int, out: np.ndarray) -> None:
             out[base + staged - 1] = 1.0
 
 
-@njit(cache=True)
+@helper
 def _write_state(p: Params, w: World, status: np.ndarray, b: int, out: np.ndarray) -> None:
     m, k = p.n_tbs, p.n_types
     q = 0
@@ -312,7 +312,7 @@ def _write_state(p: Params, w: World, status: np.ndarray, b: int, out: np.ndarra
 # -- batched entry points -----------------------------------------------------------------
 
 
-@njit(cache=True)
+@helper
 def _reset_env(p: Params, w: World, books: Books, obs: np.ndarray, state: np.ndarray, b: int) -> None:
     engine.reset_books(books, b)
     _reset_world(p, w, b)
