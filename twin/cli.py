@@ -15,6 +15,8 @@ from tqdm import tqdm
 from twin import registry
 from twin.policies import RandomPolicy
 from twin.rollout import run_episode, summarise
+from twin.viz.outputs import EpisodeOutputs
+from twin.viz.outputs import add_arguments as add_output_arguments
 
 
 def parse_assignment(text: str) -> tuple[str, Any]:
@@ -64,17 +66,15 @@ def _policy(name: str, env, seed: int):
 
 
 def cmd_rollout(args: argparse.Namespace) -> int:
-    env = registry.make(args.scenario, **dict(args.option))
+    env = registry.make(args.scenario, args.fidelity, **dict(args.option))
     policy = _policy(args.policy, env, args.seed)
-    recorder = _recorder(args, env)
+    outputs = EpisodeOutputs.from_args(args, env)
+    outputs.attach()
     results = []
     for k in tqdm(range(args.episodes), desc=f"{args.scenario} {args.policy}", disable=args.episodes < 20):
-        if recorder is not None:
-            recorder.attach() if k % args.record_every == 0 else recorder.detach()
         results.append(run_episode(env, policy, seed=args.seed + k))
-    if recorder is not None:
-        recorder.close()
-        print(f"recorded {len(range(0, args.episodes, args.record_every))} episode(s) to {args.record}")
+    for line in outputs.close():
+        print(line)
     s = summarise(results)
     print(f"scenario {args.scenario} (version {env.version}) policy {args.policy}, {s.episodes} episodes")
     print(f"mean return            {s.mean_return:.2f}")
@@ -82,16 +82,6 @@ def cmd_rollout(args: argparse.Namespace) -> int:
     print(f"success rate           {s.success_rate:.2f}")
     print(f"mean episode ticks     {s.mean_ticks:.1f}")
     return 0
-
-
-def _recorder(args: argparse.Namespace, env):
-    if not args.record:
-        return None
-    if args.record_every < 1:
-        raise ValueError(f"--record-every must be at least 1, got {args.record_every}")
-    from twin.viz.recorder import EpisodeRecorder
-
-    return EpisodeRecorder(args.record, env)
 
 
 def cmd_view(args: argparse.Namespace) -> int:
@@ -118,8 +108,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--option", "-o", type=parse_assignment, action="append", default=[],
                    help="scenario option NAME=VALUE, e.g. -o grid=10 -o primitive=True")
-    p.add_argument("--record", metavar="FILE.rrd", help="write the episodes to a rerun recording")
-    p.add_argument("--record-every", type=int, default=1, metavar="K", help="record only every K-th episode")
+    p.add_argument("--fidelity", default="abstract", choices=list(registry.FIDELITIES))
+    add_output_arguments(p)
     p.set_defaults(func=cmd_rollout)
 
     p = sub.add_parser("view", help="open a recording in the rerun viewer")

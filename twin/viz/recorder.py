@@ -12,7 +12,7 @@ macro-action's index.  Entity paths:
 * ``macro/<agent>`` — the running macro-action index, one row per tick,
 * ``timeline/<agent>`` — start and end events.
 
-A physics-twin episode (a domain with an ``arena``) is drawn in 3-D instead
+A physics-twin episode (``fidelity="physics"``) is drawn in 3-D instead
 (:mod:`twin.viz.scene3d`: ``world/...``, body poses every ``control_every``
 control periods, planned paths, IK targets, grasps and releases); rewards and
 timelines are the same.
@@ -41,7 +41,7 @@ def drawer_for(env: MacroParallelEnv, control_every: int = 1):
     A drawer has ``draw_static(stream, domain)`` and ``draw(stream, domain, engine)``; one that follows
     the physics between ticks also has ``attach(stream)`` and ``detach()``.
     """
-    if hasattr(env.domain, "arena"):
+    if env.fidelity == "physics":
         from twin.viz.scene3d import TwinDrawer
 
         return TwinDrawer(env.domain, control_every)
@@ -50,11 +50,19 @@ def drawer_for(env: MacroParallelEnv, control_every: int = 1):
 
 
 class EpisodeRecorder:
-    """Writes the episodes of one environment to a rerun recording file."""
+    """Writes the episodes of one environment to a rerun recording file.
 
-    def __init__(self, path: str | Path, env: MacroParallelEnv, control_every: int = 1) -> None:
+    ``every``: of the episodes run while attached, record the first and then every K-th (an environment
+    run in lockstep with others cannot be attached per episode from outside).  ``control_every``: twin
+    body poses every K control periods.
+    """
+
+    def __init__(self, path: str | Path, env: MacroParallelEnv, control_every: int = 1, every: int = 1) -> None:
+        if every < 1:
+            raise ValueError(f"record every K-th episode: K must be at least 1, got {every}")
         self.path = Path(path)
         self.env = env
+        self.every = every
         self.drawer = drawer_for(env, control_every)
         self.stream = rr.RecordingStream("macro-twin", recording_id=f"{env.scenario_id}-{self.path.stem}")
         self.path.parent.mkdir(parents=True, exist_ok=True)
@@ -63,20 +71,30 @@ class EpisodeRecorder:
         self.drawer.draw_static(self.stream, env.domain)
         self.names = env.possible_agents
         self.tick = 0
-        self.episode = -1
+        self.episode = -1  # index of the recorded episode
+        self.seen = 0  # episodes started while attached
+        self.recording = False
         self.started_at = [0] * len(self.names)
+
+    @property
+    def recorded(self) -> int:
+        return self.episode + 1
+
+    def summary(self) -> str:
+        return f"recorded {self.recorded} episode(s) to {self.path}"
 
     def attach(self) -> None:
         if self not in self.env.engine.observers:
             self.env.engine.observers.append(self)
-        if hasattr(self.drawer, "attach"):
-            self.drawer.attach(self.stream)
 
     def detach(self) -> None:
         if self in self.env.engine.observers:
             self.env.engine.observers.remove(self)
-        if hasattr(self.drawer, "detach"):
-            self.drawer.detach()
+        self._follow_physics(False)
+
+    def _follow_physics(self, on: bool) -> None:
+        if hasattr(self.drawer, "attach"):
+            self.drawer.attach(self.stream) if on else self.drawer.detach()
 
     def _set_time(self, engine: MacroEngine) -> None:
         self.stream.set_time("tick", sequence=self.tick)
@@ -84,17 +102,26 @@ class EpisodeRecorder:
         self.stream.set_time("episode_tick", sequence=engine.t)
 
     def episode_started(self, engine: MacroEngine) -> None:
+        self.recording = self.seen % self.every == 0
+        self.seen += 1
+        self._follow_physics(self.recording)
+        if not self.recording:
+            return
         self.episode += 1
         self._set_time(engine)
         self.drawer.draw(self.stream, engine.domain, engine)
 
     def macro_started(self, engine: MacroEngine, agent: int) -> None:
+        if not self.recording:
+            return
         self._set_time(engine)
         self.started_at[agent] = engine.t
         name = engine.domain.action_names[agent][engine.macro[agent]]
         self.stream.log(f"timeline/{self.names[agent]}", rr.TextLog(f"start {name}", level="INFO"))
 
     def after_tick(self, engine: MacroEngine, reward: float) -> None:
+        if not self.recording:
+            return
         self.tick += 1
         self._set_time(engine)
         domain = engine.domain

@@ -14,7 +14,7 @@ uses for a physics-twin domain (one with ``arena``, ``team`` and
 control periods and at every tick's end, and what the controllers are doing —
 each navigation's OMPL path (``world/plans/<robot>``), the arm's IK target and
 the waypoint it moves to (``world/ik/...``), and grasp and release events plus
-the team's own log lines (``world/events``).
+the team's and the domain's log lines, e.g. a human taking a tool (``world/events``).
 
 Timelines: besides the recorder's ``tick``, ``episode`` and ``episode_tick``
 (rows logged while a tick is simulated carry that tick), every row carries
@@ -236,7 +236,7 @@ class TwinDrawer:
         self._plans: dict[int, int | None] = {}
         self._ik_shown = False
         self._held: object | None = None
-        self._team_log = (None, 0)
+        self._logs: dict[str, tuple[list | None, int]] = {}
 
     def _times(self, in_progress: bool) -> dict[str, int]:
         ahead = int(in_progress)  # between ticks: the tick being simulated
@@ -254,7 +254,7 @@ class TwinDrawer:
         starting = engine.t == 0
         if starting:
             self.episode += 1
-            self._plans, self._held, self._team_log = {}, None, (None, 0)
+            self._plans, self._held, self._logs = {}, None, {}
             for path in ("world/plans", "world/ik"):
                 stream.log(path, rr.Clear(recursive=True))
         else:
@@ -345,10 +345,12 @@ class TwinDrawer:
             if held is not None:
                 stream.log("world/events", rr.TextLog(f"grasped {held.name} ({held.type_name})", level="INFO"))
             self._held = held
-        owner, seen = self._team_log
-        if owner is not team:
-            seen = 0
-        for line in team.log[seen:]:
-            stream.log("world/events", rr.TextLog(line, level="WARN" if "refused" in line else "INFO"))
-        self._team_log = (team, len(team.log))
+        for source, lines in (("team", team.log), ("domain", getattr(self.domain, "log", []))):
+            owner, seen = self._logs.get(source, (None, 0))
+            if owner is not lines:  # a new episode's list
+                seen = 0
+            for line in lines[seen:]:
+                level = "WARN" if "refused" in line or "fault" in line else "INFO"
+                stream.log("world/events", rr.TextLog(line, level=level))
+            self._logs[source] = (lines, len(lines))
 
