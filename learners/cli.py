@@ -14,6 +14,8 @@ from typing import Any
 from learners.registry import learner_class, learner_names
 from twin import registry
 from twin.cli import parse_assignment
+from twin.viz.outputs import EpisodeOutputs, EvaluationRecordings
+from twin.viz.outputs import add_arguments as add_output_arguments
 
 CLI_EVAL_STREAM = 2
 
@@ -42,6 +44,11 @@ def register_train(sub) -> None:
                    help="scenario option, e.g. -o grid=10")
     p.add_argument("--fidelity", default="abstract", choices=list(registry.FIDELITIES))
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--record", type=Path, metavar="DIR|FILE.rrd",
+                   help="record periodic evaluations: one FILE.rrd, or DIR/eval-<episodes>.rrd per evaluation")
+    p.add_argument("--record-every-eval", type=int, default=1, metavar="K", help="record every K-th evaluation")
+    p.add_argument("--poses-every", type=int, default=1, metavar="K",
+                   help="physics twin: body poses every K control periods in the recording (default 1)")
     p.set_defaults(func=cmd_train)
 
 
@@ -83,7 +90,13 @@ def cmd_train(args: argparse.Namespace) -> int:
         return _fail(ValueError(f"{out} already holds a run; pass --resume to continue it or choose another --out"))
     print(f"training {setup.learner} on {setup.scenario} {setup.scenario_options or ''} "
           f"(preset {setup.preset or 'none: defaults'}), seed {setup.seed}, {setup.run.episodes} episodes -> {out}")
-    result = train(setup, out, resume=args.resume, progress=not args.no_progress)
+    try:
+        recordings = EvaluationRecordings(args.record, args.record_every_eval, args.poses_every) if args.record else None
+    except ValueError as exc:
+        return _fail(exc)
+    result = train(setup, out, resume=args.resume, progress=not args.no_progress, recordings=recordings)
+    if recordings is not None:
+        print(f"recorded evaluations: {', '.join(str(p) for p in dict.fromkeys(recordings.paths)) or 'none'}")
     if result.evaluations:
         episode, discounted, undiscounted = result.evaluations[-1]
         print(f"final evaluation after {episode} episodes: mean discounted return {discounted:.2f}, "
@@ -105,6 +118,7 @@ def register_eval(sub) -> None:
     p.add_argument("--fidelity", choices=list(registry.FIDELITIES), help="default: the training run's")
     p.add_argument("--force", action="store_true",
                    help="evaluate even if the scenario id, version or options differ from training")
+    add_output_arguments(p)  # --record, --video: the greedy episodes that the first environment runs
     p.set_defaults(func=cmd_eval)
 
 
@@ -122,6 +136,10 @@ def cmd_eval(args: argparse.Namespace) -> int:
         return _fail(exc)
     envs = [policy.make_env() for _ in range(max(1, min(args.envs, args.episodes)))]
     env = envs[0]
+    try:
+        outputs = EpisodeOutputs.from_args(args, env)
+    except ValueError as exc:
+        return _fail(exc)
     seeds = [episode_seed(args.seed, CLI_EVAL_STREAM, j) for j in range(args.episodes)]
     trained = policy.trained_on
     print(f"{args.checkpoint}: {policy.learner} after {policy.episodes} training episodes on "
@@ -129,7 +147,12 @@ def cmd_eval(args: argparse.Namespace) -> int:
     print(f"evaluating on {env.scenario_id} {dict(env.options)} (version {env.version}), "
           f"{args.episodes} episodes, gamma {env.gamma}")
     print(f"{'policy':<8} {'mean return':>12} {'mean discounted return':>24}")
+    outputs.attach()
     for mode, label in (("greedy", "greedy"), ("sample", "sampled")):
         result = evaluate(envs, policy.controller, seeds, mode, np.random.default_rng(args.seed))
+        if mode == "greedy":
+            written = outputs.close()
         print(f"{label:<8} {result.ret:>12.2f} {result.discounted_return:>24.2f}")
+    for line in written:
+        print(line)
     return 0

@@ -19,6 +19,7 @@ uninterrupted one would have.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import dataclasses
 import json
@@ -232,8 +233,10 @@ def _format_row(row: dict[str, Any]) -> list[str]:
 
 
 def train(setup: TrainSetup, out_dir: Path | str, resume: bool = False, progress: bool = True,
-          stop_at: int | None = None) -> TrainResult:
+          stop_at: int | None = None, recordings=None) -> TrainResult:
     """Train (or continue training) and return the evaluation history.
+
+    ``recordings`` (a :class:`twin.viz.outputs.EvaluationRecordings`) records every k-th evaluation.
 
     ``stop_at`` ends the session abruptly once that many episodes are done, as a
     crash would: whatever happened after the last checkpoint is lost to a resume
@@ -287,7 +290,9 @@ def train(setup: TrainSetup, out_dir: Path | str, resume: bool = False, progress
         return state["wall_time"] + time.perf_counter() - session_start
 
     def log_evaluation() -> None:
-        result = evaluate(eval_envs, policy_of(learner), eval_seeds, run.eval_mode, rng)
+        with (recordings.evaluation(eval_envs[0], len(evaluations), state["episodes"]) if recordings
+              else contextlib.nullcontext()):
+            result = evaluate(eval_envs, policy_of(learner), eval_seeds, run.eval_mode, rng)
         pending = state["pending_returns"]
         row = {"episode": state["episodes"], "train_return": float(mean(pending)) if pending else float("nan"),
                "eval_return": result.discounted_return, "eval_return_undiscounted": result.ret,
@@ -341,6 +346,8 @@ def train(setup: TrainSetup, out_dir: Path | str, resume: bool = False, progress
         bar.close()
         if writer:
             writer.close()
+        if recordings:
+            recordings.close()
     return TrainResult(out, state["episodes"], evaluations, wall_time(), finished)
 
 
