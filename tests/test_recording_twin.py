@@ -1,0 +1,141 @@
+"""Recordings and videos of the physics twin: 3-D scene, body poses, controllers, video frames (short horizons)."""
+
+import imageio.v2 as imageio
+import numpy as np
+import pytest
+
+import twin
+from twin.cli import main
+from twin.domains.warehouse import scripted_policy
+from twin.viz.reader import entity_rows
+from twin.viz.recorder import EpisodeRecorder
+from twin.viz.scene3d import body_path
+from twin.viz.video import NoGLBackend, VideoWriter, gl_context
+
+TICKS = 3
+POSES_EVERY = 2
+
+
+def run(env, seed=0):
+    policy = scripted_policy(env.domain)
+    decision = env.reset_decision(seed)
+    while not decision.done:
+        decision = env.step_decision(policy.act(decision))
+    return decision
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory):
+    """One scripted warehouse-a twin episode of TICKS ticks, recorded, with mjData snapshots along the way."""
+    env = twin.make("warehouse-a", fidelity="physics", horizon=TICKS)
+    path = tmp_path_factory.mktemp("twin") / "episode.rrd"
+    recorder = EpisodeRecorder(path, env, control_every=POSES_EVERY)
+    recorder.attach()
+    snapshots = []
+    periods = [0]
+
+    def snapshot():  # the control period's count is the drawer's: both start with the recording
+        periods[0] += 1
+        if periods[0] % 7 == 0:
+            d = env.domain.arena.data
+            snapshots.append((periods[0], d.xpos.copy(), d.xquat.copy()))
+
+    env.domain.control_listeners.append(snapshot)
+    last = run(env)
+    recorder.close()
+    return env, last, recorder.drawer, snapshots, entity_rows(path)
+
+
+def latest(rows, control_tick):
+    before = [r for r in rows if r["control_tick"] <= control_tick]
+    return max(before, key=lambda r: r["control_tick"])
+
+
+def test_body_poses_read_back_equal_mjdata(recorded):
+    env, _, drawer, snapshots, rows = recorded
+    model = env.domain.arena.model
+    frames = [s for s in snapshots if s[0] % POSES_EVERY == 0]
+    assert len(frames) >= 4
+    for control_tick, xpos, xquat in frames:
+        for b in drawer.scene.moving:
+            row = latest(rows[body_path(model, b).lstrip("/")], control_tick)
+            # rerun stores poses as float32: equal to mjData's float64 values rounded to float32
+            assert row["Transform3D:translation"][0] == np.float32(xpos[b]).tolist()
+            w, x, y, z = np.float32(xquat[b]).tolist()
+            assert row["Transform3D:quaternion"][0] == [x, y, z, w]
+    data = env.domain.arena.data
+    for b in drawer.scene.fixed:  # welded to the world: one static pose
+        (row,) = rows[body_path(model, b).lstrip("/")]
+        assert row["Transform3D:translation"][0] == pytest.approx(data.xpos[b], abs=1e-6)
+
+
+def test_every_visible_geom_is_drawn_once(recorded):
+    env, _, _, _, rows = recorded
+    m = env.domain.arena.model
+    visible = [g for g in range(m.ngeom) if m.geom_group[g] < 3 and m.geom_rgba[g][3] > 0]
+    counts = {"boxes": "Boxes3D:half_sizes", "ellipsoids": "Ellipsoids3D:half_sizes", "capsules": "Capsules3D:radii",
+              "cylinders": "Cylinders3D:radii", "planes": "Boxes3D:half_sizes"}
+    drawn = 0
+    for path, entity in rows.items():
+        kind = path.rsplit("/", 1)[-1]
+        if path.startswith("world/bodies/") and kind in counts:
+            (row,) = entity  # static, logged once
+            drawn += len(row[counts[kind]])
+    assert drawn == len(visible)
+    table = rows[body_path(m, m.geom_bodyid[m.geom("table/top").id]).lstrip("/") + "/boxes"][0]
+    assert list(m.geom("table/top").size) in [pytest.approx(h) for h in table["Boxes3D:half_sizes"]]
+
+
+def test_expected_entities_and_one_frame_per_tick(recorded):
+    env, last, drawer, _, rows = recorded
+    assert last.t == TICKS
+    for path in ["world", "team/reward", "team/return", "world/plans/turtlebot_0", "world/ik/target",
+                 "world/events", *(f"timeline/{a}" for a in env.possible_agents)]:
+        assert path in rows, f"{path} missing from {sorted(p for p in rows if not p.startswith('world/bodies'))}"
+    assert len(rows["team/reward"]) == TICKS
+    assert rows["team/return"][-1]["Scalars:scalars"] == [pytest.approx(env.engine.episode_return)]
+    assert drawer.control_tick == TICKS * env.domain.team.tick_control
+    plan = rows["world/plans/turtlebot_0"][0]["LineStrips3D:strips"][0]
+    assert len(plan) >= 2 and all(z == pytest.approx(0.03) for _, _, z in plan)
+    assert any("grasped" in r["TextLog:text"][0] for r in rows["world/events"])
+
+
+def gl_or_skip():
+    try:
+        gl_context(16, 16).free()
+    except NoGLBackend as exc:
+        pytest.skip(f"no OpenGL backend for offscreen rendering on this machine: {exc}")
+
+
+def test_video_has_one_frame_per_k_control_periods(tmp_path):
+    gl_or_skip()
+    env = twin.make("warehouse-a", fidelity="physics", horizon=1)
+    path = tmp_path / "episode.gif"
+    video = VideoWriter(path, env, control_every=5, width=160, height=90)
+    video.attach()
+    run(env)
+    video.close()
+    frames = imageio.mimread(path)
+    assert len(frames) == 1 + env.domain.team.tick_control // 5 == video.frames
+    assert frames[0].shape[:2] == (90, 160)
+    assert np.ptp(frames[0][..., :3]) > 50  # a rendered scene, not a blank buffer
+
+
+def test_rollout_records_and_films_a_twin_episode(tmp_path, capsys):
+    gl_or_skip()
+    rrd, mp4 = tmp_path / "r.rrd", tmp_path / "r.mp4"
+    assert main(["rollout", "warehouse-a", "--fidelity", "physics", "--policy", "scripted", "--episodes", "1",
+                 "-o", "horizon=1", "--record", str(rrd), "--poses-every", "11", "--video", str(mp4),
+                 "--video-every", "11"]) == 0
+    out = capsys.readouterr().out
+    assert "recorded 1 episode(s)" in out and "filmed 1 episode(s), 3 frames" in out
+    assert imageio.get_reader(mp4).count_frames() == 3
+    rows = entity_rows(rrd)
+    assert len(rows["team/reward"]) == 1
+    poses = rows["world/bodies/turtlebot_0\\/base_link"]
+    assert [r["control_tick"] for r in poses] == [0, 11, 22]
+
+
+def test_video_of_an_abstract_scenario_is_a_clear_error(tmp_path, capsys):
+    assert main(["rollout", "box-pushing", "--episodes", "1", "--video", str(tmp_path / "v.mp4")]) == 2
+    assert "physics twin" in capsys.readouterr().err
