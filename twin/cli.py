@@ -84,6 +84,21 @@ def cmd_rollout(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_calibrate(args: argparse.Namespace) -> int:
+    from twin.calibration import calibrate
+
+    result = calibrate(args.scenario, args.trials, seed=args.seed, policy=args.policy, **dict(args.option))
+    out = result.write(args.out or Path("calibration") / f"{args.scenario}.json")
+    print(f"calibration of {args.scenario} (version {result.version}), {args.trials} {args.policy} episodes -> {out}")
+    print(f"{'macro-action':<14} {'count':>6} {'success':>8} {'mean ticks':>11}  quantiles 10/50/90 %")
+    for name, entry in result.macro_actions.items():
+        q = entry["duration"]["quantiles"]
+        print(f"{name:<14} {entry['count']:>6} {entry['success_rate']:>8.2f} {entry['duration']['mean']:>11.2f}  "
+              f"{q['0.1']:g} / {q['0.5']:g} / {q['0.9']:g}")
+    print(f"TurtleBot speed {result.speed} m per tick (straight-line, Go-W and Go-TR)")
+    return 0
+
+
 def cmd_view(args: argparse.Namespace) -> int:
     path = Path(args.recording)
     if not path.is_file():
@@ -111,6 +126,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--fidelity", default="abstract", choices=list(registry.FIDELITIES))
     add_output_arguments(p)
     p.set_defaults(func=cmd_rollout)
+
+    p = sub.add_parser("calibrate", help="time the physics twin's macro-actions; write a calibration file "
+                                         "for the abstract scenario's calibration=PATH option")
+    p.add_argument("scenario")
+    p.add_argument("--trials", type=int, default=20, help="episodes to play on the twin")
+    p.add_argument("--policy", choices=["scripted", "random"], default="scripted")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", metavar="FILE.json", help="default: calibration/SCENARIO.json")
+    p.add_argument("--option", "-o", type=parse_assignment, action="append", default=[],
+                   help="twin option NAME=VALUE, e.g. -o mobile=turtlebot3_waffle_pi -o horizon=100")
+    p.set_defaults(func=cmd_calibrate)
 
     p = sub.add_parser("view", help="open a recording in the rerun viewer")
     p.add_argument("recording", metavar="FILE.rrd")

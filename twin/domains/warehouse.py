@@ -72,6 +72,16 @@ current macro-action, 0 when done); per human the one-hot sub-task
 (``n_types + 1``) and its progress ``1 - time_left / subtask_ticks`` (or -1
 while the human waits for a tool).  Sizes: single 24, A/B 29, C 34, D 39, E 44.
 
+Calibrated durations (option ``calibration=PATH``, a file written by ``twin
+calibrate``, :mod:`twin.calibration`): the TurtleBots move at the calibrated
+speed (straight-line metres per tick on the twin); each Search-Tool and
+Pass-to-M lasts a number of ticks drawn from the twin's histogram for that
+family, and one that would succeed here fails with the twin's failure rate
+(a fumbled pass costs ``failed_pass`` and keeps the tool staged; a fumbled
+search stages nothing) — all drawn from the domain's rng.  Wait-M and Go-Tool's
+wait keep their nominal ticks.  Without the option nothing is drawn and the
+dynamics are the reference's.
+
 Departures from the reference, on purpose:
 
 * E's TurtleBot tests the wrong action index for the Go-Tool arrival tick (so
@@ -96,11 +106,12 @@ import math
 
 import numpy as np
 
+from twin.calibration import Calibration
 from twin.core import FAILED, RUNNING, SUCCEEDED, TIMED_OUT, Domain
 from twin.scenario import Fields, Scenario, ScenarioFileError
 
 VERSION = 1
-OPTIONS: dict[str, type] = {}
+OPTIONS: dict[str, type] = {"calibration": str}
 PHYSICS_MODULE = "twin.domains.warehouse_twin"  # fidelity="physics" (twin/domains/warehouse_twin.py)
 
 NONE = -1  # "never reached a waypoint"
@@ -130,6 +141,7 @@ class Warehouse(Domain):
         rewards: dict[str, float],
         horizon: int,
         layout: dict | None = None,
+        calibration: Calibration | None = None,
     ) -> None:
         super().__init__()
         self.map_size = map_size
@@ -171,6 +183,15 @@ class Warehouse(Domain):
             f"Search-Tool{j}" for j in range(k)
         )
         self.action_names = (tb_actions,) * m + (fetch_actions,)
+        self.calibration = calibration
+        self._draw_cost = self._success = None
+        if calibration is not None:
+            if calibration.speed is not None:
+                self.speed = calibration.speed
+            nominal = [lambda rng, c=c: c for c in self.fetch_costs]
+            drawn = [calibration.duration_sampler(name) for name in fetch_actions]
+            self._draw_cost = [nominal[0]] + [d or c for d, c in zip(drawn[1:], nominal[1:])]  # Wait-M stays 1 tick
+            self._success = [1.0] + [calibration.success_rate(name) for name in fetch_actions[1:]]
         self.n_subtasks = k + 1
         self._loc_size = n + 3
         self._human_size = self.n_subtasks * n
@@ -193,6 +214,7 @@ class Warehouse(Domain):
         self.basket = [[0] * k for _ in range(m)]
         self.f_act = 0
         self.f_left = 0
+        self.f_cost = self.fetch_costs[0]
         self.f_new = False
         self.f_failed = False
         self.staged: list[int] = []
@@ -260,7 +282,8 @@ class Warehouse(Domain):
             a = self.f_act
             if self.f_new:
                 self.f_new = False
-                self.f_left = self.fetch_costs[a]
+                self.f_left = self.fetch_costs[a] if self._draw_cost is None else self._draw_cost[a](self.rng)
+                self.f_cost = self.f_left
                 if self.pass_offset <= a < self.search_offset:
                     self.f_failed = not self._waiting(a - self.pass_offset)
             self.f_left -= 1
@@ -312,7 +335,7 @@ class Warehouse(Domain):
         if a < self.search_offset:
             i = a - self.pass_offset
             failed, self.f_failed = self.f_failed, False
-            if failed or not self._waiting(i):
+            if failed or not self._waiting(i) or (self.staged and self._fumbled(a)):
                 self.status[f] = FAILED
                 return self.rewards["failed_pass"]
             if self.staged:
@@ -322,7 +345,7 @@ class Warehouse(Domain):
             self.status[f] = SUCCEEDED
             return 0.0
         j = a - self.search_offset
-        if len(self.staged) < self.staging_capacity and self.found[j] < self.per_type:
+        if len(self.staged) < self.staging_capacity and self.found[j] < self.per_type and not self._fumbled(a):
             self.staged.append(j)
             self.found[j] += 1
             self.status[f] = SUCCEEDED
@@ -338,6 +361,10 @@ class Warehouse(Domain):
     def planning_copy(self) -> "Warehouse":
         """A fresh abstract world with the same parameters, for planning by simulation."""
         return copy.deepcopy(self)
+
+    def _fumbled(self, a: int) -> bool:
+        """With a calibration: the Fetch's macro-action ``a`` fails as often as on the twin."""
+        return self._success is not None and self.rng.random() >= self._success[a]
 
     def _staged_counts(self) -> list[int]:
         counts = [0] * self.n_types
@@ -383,7 +410,7 @@ class Warehouse(Domain):
         if passing and self.status[self.fetch] == RUNNING and self.staged:
             hand[self.staged[0]] = 1.0
         out += hand
-        out.append(self.f_left / self.fetch_costs[self.f_act])
+        out.append(self.f_left / self.f_cost)
         for h in range(self.n_humans):
             onehot = [0.0] * self.n_subtasks
             step = self.h_step[h]
@@ -480,7 +507,8 @@ def parameters(scenario: Scenario) -> dict:
 
 
 def build(scenario: Scenario, options: dict) -> Warehouse:
-    return Warehouse(**parameters(scenario))
+    calibration = options.get("calibration")
+    return Warehouse(**parameters(scenario), calibration=Calibration.load(calibration) if calibration else None)
 
 
 # -- the scripted baseline ----------------------------------------------------------

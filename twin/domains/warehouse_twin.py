@@ -165,6 +165,7 @@ class WarehouseTwin(Warehouse):
             self.f_left = max(0.0, self.fetch_costs[self.f_act] - fetch.ticks / tc)
         else:
             self.f_left = 0
+        self.f_cost = self.fetch_costs[self.f_act]
         self.sim_time = self.arena.sim.time
 
     def _standing_at_workshop(self, i: int) -> int | None:
