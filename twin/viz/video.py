@@ -84,7 +84,7 @@ def overhead_camera(model: mujoco.MjModel, aspect: float, elevation: float = -62
     across = (high[0] - low[0]) if abs(math.sin(math.radians(azimuth))) > 0.5 else (high[1] - low[1])
     along = (high[1] - low[1]) if across == high[0] - low[0] else (high[0] - low[0])
     seen_height = along * math.sin(tilt) + high[2] * math.cos(tilt)  # the arena's extent across the image rows
-    camera.distance = 1.08 * max(across / aspect, seen_height) / (2 * math.tan(half_fovy)) + along * math.cos(tilt) / 2
+    camera.distance = 0.98 * max(across / aspect, seen_height) / (2 * math.tan(half_fovy)) + along * math.cos(tilt) / 2
     return camera
 
 
