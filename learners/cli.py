@@ -146,6 +146,8 @@ def cmd_eval(args: argparse.Namespace) -> int:
           f"{trained['id']} {trained['options'] or ''} (version {trained['version']})")
     print(f"evaluating on {env.scenario_id} {dict(env.options)} (version {env.version}), "
           f"{args.episodes} episodes, gamma {env.gamma}")
+    if env.fidelity != trained.get("fidelity", "abstract"):
+        return _transfer(args, policy, envs, seeds, outputs)
     print(f"{'policy':<8} {'mean return':>12} {'mean discounted return':>24}")
     outputs.attach()
     for mode, label in (("greedy", "greedy"), ("sample", "sampled")):
@@ -153,6 +155,43 @@ def cmd_eval(args: argparse.Namespace) -> int:
         if mode == "greedy":
             written = outputs.close()
         print(f"{label:<8} {result.ret:>12.2f} {result.discounted_return:>24.2f}")
+    for line in written:
+        print(line)
+    return 0
+
+
+def _mean_se(values: list[float]) -> tuple[float, float]:
+    import statistics
+
+    se = statistics.stdev(values) / len(values) ** 0.5 if len(values) > 1 else 0.0
+    return statistics.fmean(values), se
+
+
+def _transfer(args: argparse.Namespace, policy, envs: list, seeds: list[int], outputs) -> int:
+    """The policy on its training fidelity and on the evaluation fidelity, same seeds: the transfer gap."""
+    import numpy as np
+
+    from learners.runner import run_episodes
+
+    trained_fidelity = policy.trained_on.get("fidelity", "abstract")
+    reference = [policy.make_trained_env() for _ in envs]
+    fidelity = envs[0].fidelity
+    print(f"{'policy':<8} {'fidelity':<9} {'mean return ± s.e.':>22} {'mean discounted return ± s.e.':>32}")
+    outputs.attach()
+    written: list[str] = []
+    for mode, label in (("greedy", "greedy"), ("sample", "sampled")):
+        means = {}
+        for name, group in ((trained_fidelity, reference), (fidelity, envs)):
+            episodes = run_episodes(group, policy.controller, seeds, mode, 0.0, np.random.default_rng(args.seed))
+            if mode == "greedy" and group is envs:
+                written = outputs.close()
+            ret, ret_se = _mean_se([e.ret for e in episodes])
+            disc, disc_se = _mean_se([e.discounted_return for e in episodes])
+            means[name] = disc
+            print(f"{label:<8} {name:<9} {f'{ret:.2f} ± {ret_se:.2f}':>22} {f'{disc:.2f} ± {disc_se:.2f}':>32}")
+        gap = means[fidelity] - means[trained_fidelity]
+        share = f" ({100 * gap / abs(means[trained_fidelity]):+.1f} %)" if means[trained_fidelity] else ""
+        print(f"{label:<8} transfer gap ({fidelity} - {trained_fidelity}, discounted): {gap:+.2f}{share}")
     for line in written:
         print(line)
     return 0

@@ -360,6 +360,7 @@ class TrainedPolicy:
     trained_on: dict[str, Any]
     controller: Controller
     make_env: Any
+    make_trained_env: Any  # the scenario at the fidelity (and options) the policy was trained on
 
 
 def load_policy(path: Path | str, scenario: str | None = None, options: dict[str, Any] | None = None,
@@ -368,6 +369,10 @@ def load_policy(path: Path | str, scenario: str | None = None, options: dict[str
 
     Observation/action sizes must match; a different scenario id, version or
     options is refused unless ``force`` (then the policy just runs on it).
+    Another ``fidelity`` of the same scenario (e.g. a policy trained on the
+    abstract scenario, evaluated on the physics twin) is what the fidelities
+    are for: the checkpoint is checked against the scenario at its training
+    fidelity, and of its options only those the other fidelity takes carry over.
     """
     payload = checkpoint.load(Path(path))
     snap = payload["snapshot"]
@@ -380,14 +385,28 @@ def load_policy(path: Path | str, scenario: str | None = None, options: dict[str
     scenario_id = scenario or saved_scenario["id"]
     scenario_options = dict(options) if options is not None else (
         dict(saved_scenario["options"]) if scenario is None else {})
-    chosen_fidelity = fidelity or saved_scenario.get("fidelity", "abstract")
+    saved_fidelity = saved_scenario.get("fidelity", "abstract")
+    chosen_fidelity = fidelity or saved_fidelity
+    trained_options = dict(scenario_options)
+    if chosen_fidelity != saved_fidelity:
+        accepted = twin.registry.entry(scenario_id).options_for(chosen_fidelity)
+        scenario_options = {k: v for k, v in scenario_options.items() if k in accepted}
 
     def make_env():
         return twin.make(scenario_id, fidelity=chosen_fidelity, **scenario_options)
 
+    def make_trained_env():
+        return twin.make(scenario_id, fidelity=saved_fidelity, **trained_options)
+
     env = make_env()
     spec = EnvSpec.of(env)
-    fatal, soft = checkpoint.mismatches(payload["scenario"], checkpoint.scenario_facts(env, spec))
+    facts = checkpoint.scenario_facts(env, spec)
+    saved_facts = dict(payload["scenario"])
+    if chosen_fidelity != saved_fidelity:
+        facts["version"] = twin.registry.entry(scenario_id).version_for(saved_fidelity)
+        saved_facts["options"] = {k: v for k, v in saved_facts["options"].items() if k in facts["options"]}
+        facts["options"] = {k: v for k, v in facts["options"].items() if k in saved_facts["options"]}
+    fatal, soft = checkpoint.mismatches(saved_facts, facts)
     if fatal:
         raise checkpoint.CheckpointError(
             f"checkpoint {path} does not fit scenario {scenario_id!r}: {'; '.join(fatal)}")
@@ -397,4 +416,4 @@ def load_policy(path: Path | str, scenario: str | None = None, options: dict[str
     learner = cls(spec, config)
     learner.load_state_dict(payload["learner"])
     return TrainedPolicy(snap["learner"], int(payload["runner"]["episodes"]), saved_scenario, policy_of(learner),
-                         make_env)
+                         make_env, make_trained_env)
