@@ -41,6 +41,7 @@ from learners import checkpoint
 from learners.actors import Controller
 from learners.base import EnvSpec
 from learners.buffers import Episode, EpisodeRecorder
+from learners.collection import run_first_finished
 from learners.exploration import LinearSchedule
 from learners.registry import learner_class
 from learners.targets import crossed
@@ -68,6 +69,8 @@ class RunConfig:
     eval_episodes: int = 10
     eval_mode: str = "greedy"           # "greedy" or "sample" (the reference samples without ε)
     checkpoint_every: int = 1_000
+    collection: str = "every"           # "every": each batch episode runs to its end; "first-finished": the
+                                        # reference's first episodes to finish on envs in lockstep (learners.collection)
 
     def __post_init__(self) -> None:
         for name in ("episodes", "episodes_per_train", "eval_every", "eval_episodes", "checkpoint_every"):
@@ -77,6 +80,8 @@ class RunConfig:
             raise ValueError(f"setting 'envs' must be >= 0, got {self.envs}")
         if self.eval_mode not in ("greedy", "sample"):
             raise ValueError(f"setting 'eval_mode' must be 'greedy' or 'sample', got {self.eval_mode!r}")
+        if self.collection not in ("every", "first-finished"):
+            raise ValueError(f"setting 'collection' must be 'every' or 'first-finished', got {self.collection!r}")
 
     @property
     def slots(self) -> int:
@@ -259,7 +264,7 @@ def train(setup: TrainSetup, out_dir: Path | str, resume: bool = False, progress
     epsilon_at = LinearSchedule(run.epsilon_start, run.epsilon_end, run.epsilon_decay_episodes)
     eval_seeds = [episode_seed(setup.seed, EVAL_STREAM, j) for j in range(run.eval_episodes)]
 
-    state = {"episodes": 0, "next_eval": 0, "rows": 0, "wall_time": 0.0, "pending_returns": []}
+    state = {"episodes": 0, "started": 0, "next_eval": 0, "rows": 0, "wall_time": 0.0, "pending_returns": []}
     evaluations: list[tuple[int, float, float]] = []
     if resume:
         payload = checkpoint.load(ckpt_path)
@@ -272,6 +277,7 @@ def train(setup: TrainSetup, out_dir: Path | str, resume: bool = False, progress
             raise checkpoint.CheckpointError(f"cannot resume {out}: the scenario changed: {'; '.join(fatal + soft)}")
         learner.load_state_dict(payload["learner"])
         state = dict(payload["runner"])
+        state.setdefault("started", state["episodes"])
         evaluations = [tuple(e) for e in state.pop("evaluations")]
         _restore_rng_states(payload["rng"], rng)
         lines = csv_path.read_text().splitlines(keepends=True) if csv_path.exists() else []
@@ -326,8 +332,15 @@ def train(setup: TrainSetup, out_dir: Path | str, resume: bool = False, progress
                 break
             n = min(run.episodes_per_train, run.episodes - done)
             epsilon = epsilon_at(done)
-            seeds = [episode_seed(setup.seed, TRAIN_STREAM, done + k) for k in range(n)]
-            batch = run_episodes(train_envs, learner.controller, seeds, "explore", epsilon, rng)
+            if run.collection == "first-finished":
+                first = state["started"]
+                batch, started = run_first_finished(
+                    train_envs, learner.controller, n, lambda k: episode_seed(setup.seed, TRAIN_STREAM, first + k),
+                    "explore", epsilon, rng)
+                state["started"] = first + started
+            else:
+                seeds = [episode_seed(setup.seed, TRAIN_STREAM, done + k) for k in range(n)]
+                batch = run_episodes(train_envs, learner.controller, seeds, "explore", epsilon, rng)
             stats = learner.update(batch, epsilon)
             learner.after_episodes(done, done + n)
             state["episodes"] = done + n

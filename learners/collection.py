@@ -1,0 +1,72 @@
+"""The reference implementation's way of collecting a training batch: the episodes that finish first.
+
+The reference (MacroMARL's ``EnvsRunner``) resets ``n_env`` environments,
+steps them in tick lockstep, restarts each one as soon as its episode ends,
+and trains on the first ``train_freq`` episodes to finish; episodes still
+running are dropped.  Short episodes — those that end by pushing a box to
+the goal — are therefore over-represented in every batch.  That bias is what
+lets the state-critic Mac-IAICC of the thesis escape Box Pushing's
+small-box local optimum (without it every seed we ran settles on the two
+small boxes), so it is available as ``collection = "first-finished"``.
+
+The outcome equals stepping all environments tick by tick: an environment's
+*clock* is the number of ticks it has run since the batch began, and the
+batch is the ``n`` episodes with the earliest finishing clocks (ties by
+slot).  Environments are advanced decision point by decision point, all
+together, as long as their clock is before the ``n``-th earliest finish seen
+so far; nothing after that can enter the batch.
+"""
+
+from __future__ import annotations
+
+from typing import Callable, Sequence
+
+import numpy as np
+
+from learners.actors import Controller
+from learners.buffers import Episode, EpisodeRecorder
+
+
+def run_first_finished(envs: Sequence, controller: Controller, n: int, seed_of: Callable[[int], int], mode: str,
+                       epsilon: float, rng: np.random.Generator) -> tuple[list[Episode], int]:
+    """The first ``n`` episodes to finish on ``envs`` run in lockstep; returns them and how many were started.
+
+    Episode ``k`` started (counting from 0 in this call) runs with seed ``seed_of(k)``.
+    """
+    memory = controller.initial_memory(len(envs))
+    started = 0
+    active: dict[int, list] = {}     # slot -> [recorder, decision, clock offset of the episode's start]
+    finished: list[tuple[int, int, Episode]] = []   # (finishing clock, slot, episode)
+
+    def start(slot: int, offset: int) -> None:
+        nonlocal started
+        decision = envs[slot].reset_decision(seed_of(started))
+        started += 1
+        controller.reset(memory, slot)
+        active[slot] = [EpisodeRecorder(decision, envs[slot].gamma, slot), decision, offset]
+
+    def clock(slot: int) -> int:
+        _, decision, offset = active[slot]
+        return offset + decision.t
+
+    for slot in range(len(envs)):
+        start(slot, 0)
+    cutoff = float("inf")
+    while True:
+        order = [s for s in sorted(active) if clock(s) < cutoff]
+        if not order:
+            break
+        actions = controller.act(memory, order, [active[s][1] for s in order], mode, epsilon, rng)
+        for slot, action in zip(order, actions):
+            entry = active[slot]
+            decision = envs[slot].step_decision(action.tolist())
+            entry[0].add(decision)
+            entry[1] = decision
+            if decision.done:
+                end = clock(slot)
+                finished.append((end, slot, entry[0].finish()))
+                start(slot, end)
+        if len(finished) >= n:
+            cutoff = sorted(f[0] for f in finished)[n - 1]
+    finished.sort(key=lambda f: (f[0], f[1]))
+    return [episode for _, _, episode in finished[:n]], started
