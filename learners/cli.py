@@ -9,7 +9,6 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
-from typing import Any
 
 from learners.registry import learner_class, learner_names
 from twin import registry
@@ -53,28 +52,15 @@ def register_train(sub) -> None:
 
 
 def setup_from_args(args: argparse.Namespace):
-    from learners.presets import build_configs, matching_preset, preset
-    from learners.runner import TrainSetup
+    from learners.presets import resolve_setup
 
-    learner_class(args.learner)
-    options = dict(args.option)
-    chosen = preset(args.learner, args.preset) if args.preset else matching_preset(args.learner, args.scenario,
-                                                                                   options)
-    settings: dict[str, Any] = {}
-    scenario_options = options
-    if chosen is not None:
-        settings.update(chosen.hyperparameters)
-        if chosen.scenario == args.scenario:
-            scenario_options = {**chosen.scenario_options, **options}
     overrides = dict(args.settings)
     if args.episodes is not None:
         overrides["episodes"] = args.episodes
     if args.envs is not None:
         overrides["envs"] = args.envs
-    settings.update(overrides)
-    run, learner_config = build_configs(args.learner, settings)
-    return TrainSetup(args.scenario, scenario_options, args.learner, run, learner_config, args.seed,
-                      chosen.full_name if chosen else None, overrides, args.fidelity)
+    return resolve_setup(args.learner, args.scenario, dict(args.option), args.preset, overrides, args.seed,
+                         args.fidelity)
 
 
 def cmd_train(args: argparse.Namespace) -> int:
@@ -158,6 +144,54 @@ def cmd_eval(args: argparse.Namespace) -> int:
     for line in written:
         print(line)
     return 0
+
+
+def register_bench(sub) -> None:
+    from learners.suite import suite_names
+
+    p = sub.add_parser("bench", help="run a benchmark suite (scenarios x learners x seeds), resumable; "
+                                     "results table and learning curves",
+                       description="Run every scenario x learner x seed of a suite, each in "
+                                   "OUT/<scenario>/<learner>/seed<k>/.  Finished runs are skipped, unfinished ones "
+                                   "resume from their checkpoint.  Writes OUT/results.csv, OUT/results.md and "
+                                   "OUT/curves/<scenario>.png.")
+    p.add_argument("suite", help=f"a shipped suite ({', '.join(suite_names())}) or the path of a suite .toml file")
+    p.add_argument("--seeds", type=int, help="seeds per scenario and learner (default: the suite's)")
+    p.add_argument("--jobs", type=int, default=1, help="runs trained in parallel processes (default 1)")
+    p.add_argument("--out", type=Path, help="bench directory (default runs/bench/SUITE)")
+    p.add_argument("--episodes", type=int, help="training episodes of every run (overrides presets and suite)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    p.set_defaults(func=cmd_bench)
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    import time
+
+    from learners.bench import BenchError, run_bench
+    from learners.suite import SuiteError, load_suite
+
+    start = time.perf_counter()
+    try:
+        suite = load_suite(args.suite)
+        out = args.out or Path("runs") / "bench" / suite.name
+        result = run_bench(suite, out, args.seeds, args.jobs, args.episodes, progress=not args.no_progress)
+    except (SuiteError, BenchError) as exc:
+        return _fail(exc)
+    print(result.markdown)
+    print(f"\n{result.runs} runs: {result.trained} trained, {result.skipped} already finished, "
+          f"{len(result.failures)} failed; {time.perf_counter() - start:.0f} s")
+    print(f"results {out / 'results.md'}, {out / 'results.csv'}; curves {out / 'curves'}")
+    for run, error in result.failures:
+        print(f"failed: {run.scenario}/{run.learner}/seed{run.seed}: {error}", file=sys.stderr)
+    return 1 if result.failures else 0
+
+
+def listing() -> list[str]:
+    """The learners' section of ``twin list`` (no torch import: names only)."""
+    from learners.suite import suite_names
+
+    return [f"learners: {', '.join(learner_names())}",
+            f"benchmark suites (twin bench): {', '.join(suite_names())}"]
 
 
 def _mean_se(values: list[float]) -> tuple[float, float]:

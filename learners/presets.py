@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from learners.registry import learner_class
-from learners.runner import RunConfig
+from learners.runner import RunConfig, TrainSetup
 from twin import registry
 
 PRESET_DIR = Path(__file__).parent / "presets"
@@ -126,3 +126,23 @@ def build_configs(learner: str, settings: dict[str, Any]) -> tuple[RunConfig, An
         return RunConfig(**run_kw), config_cls(**learner_kw)
     except ValueError as exc:
         raise PresetError(str(exc)) from exc
+
+
+def resolve_setup(learner: str, scenario: str, options: dict[str, Any] | None = None, preset_name: str | None = None,
+                  overrides: dict[str, Any] | None = None, seed: int = 0, fidelity: str = "abstract") -> TrainSetup:
+    """A run's setup: the learner's defaults, then the preset (named, else the one matching the scenario), then
+    ``overrides``.  A preset written for this scenario also supplies its scenario options (``options`` win)."""
+    learner_class(learner)
+    options = dict(options or {})
+    chosen = preset(learner, preset_name) if preset_name else matching_preset(learner, scenario, options)
+    settings: dict[str, Any] = {}
+    scenario_options = options
+    if chosen is not None:
+        settings.update(chosen.hyperparameters)
+        if chosen.scenario == scenario:
+            scenario_options = {**chosen.scenario_options, **options}
+    overrides = dict(overrides or {})
+    settings.update(overrides)
+    run, learner_config = build_configs(learner, settings)
+    return TrainSetup(scenario, scenario_options, learner, run, learner_config, seed,
+                      chosen.full_name if chosen else None, overrides, fidelity)
