@@ -12,12 +12,11 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from twin.core import FAILED, RUNNING, SUCCEEDED
 from twin.domains.box_pushing import BB, FORWARD, PUSH, STAY, TURN_LEFT, TURN_RIGHT, BoxPushing
 from twin.kernels import engine
-from twin.kernels.engine import Books, helper
+from twin.kernels.engine import Books, entry_point, helper
 
 STEP = np.array([[0, 1], [1, 0], [0, -1], [-1, 0]], np.int64)
 N_AGENTS = 2
@@ -277,7 +276,7 @@ def _reset_env(p: Params, w: World, books: Books, obs: np.ndarray, state: np.nda
     _write_state(p, w, b, state[b])
 
 
-@njit(cache=True)
+@entry_point
 def reset(p: Params, w: World, books: Books, obs: np.ndarray, state: np.ndarray, mask: np.ndarray) -> None:
     """Reset the environments where ``mask`` is set."""
     for b in range(mask.shape[0]):
@@ -285,7 +284,7 @@ def reset(p: Params, w: World, books: Books, obs: np.ndarray, state: np.ndarray,
             _reset_env(p, w, books, obs, state, b)
 
 
-@njit(cache=True)
+@entry_point
 def step(
     p: Params, w: World, books: Books, actions: np.ndarray, obs: np.ndarray, state: np.ndarray, auto_reset: bool
 ) -> None:

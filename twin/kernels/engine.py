@@ -19,7 +19,12 @@ from numba import njit
 
 from twin.core import NO_MACRO, RUNNING, SUCCEEDED
 
-helper = njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+# The kernels never allocate arrays, so they run without numba's reference counting
+# (``_nrt=False``): with it, every helper call that touches a state array does atomic
+# increments and decrements, which made a Box Pushing decision ~100x slower.
+entry_point = njit(cache=True, _nrt=False)
+"""Compiles a kernel called from Python."""
+helper = njit(cache=True, _nrt=False, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 """Compiles a function only other kernels call: skipping its Python wrapper halves compile time."""
 
 

@@ -15,12 +15,11 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from twin.core import FAILED, RUNNING, SUCCEEDED, TIMED_OUT
 from twin.domains.warehouse import NONE, Warehouse
 from twin.kernels import engine
-from twin.kernels.engine import Books, helper
+from twin.kernels.engine import Books, entry_point, helper
 from twin.kernels.rounding import python_round
 
 
@@ -321,7 +320,7 @@ def _reset_env(p: Params, w: World, books: Books, obs: np.ndarray, state: np.nda
     _write_state(p, w, books.status, b, state[b])
 
 
-@njit(cache=True)
+@entry_point
 def reset(p: Params, w: World, books: Books, obs: np.ndarray, state: np.ndarray, mask: np.ndarray) -> None:
     """Reset the environments where ``mask`` is set."""
     for b in range(mask.shape[0]):
@@ -329,7 +328,7 @@ def reset(p: Params, w: World, books: Books, obs: np.ndarray, state: np.ndarray,
             _reset_env(p, w, books, obs, state, b)
 
 
-@njit(cache=True)
+@entry_point
 def step(
     p: Params, w: World, books: Books, actions: np.ndarray, obs: np.ndarray, state: np.ndarray, auto_reset: bool
 ) -> None:
