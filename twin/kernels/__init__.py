@@ -9,14 +9,48 @@ the kernels against them step for step.  :mod:`twin.vector` is the user API.
 
 from __future__ import annotations
 
+import hashlib
 from importlib import import_module
+from itertools import chain
+from pathlib import Path
 from types import ModuleType
 
 # Python domain module name -> kernel module name (both under their packages).
 SUPPORTED = {"box_pushing": "box_pushing", "warehouse": "warehouse"}
 
+_HERE = Path(__file__).parent
+
 
 def kernel_module(domain_module: str) -> ModuleType | None:
     """The kernel module for a domain module name, or ``None`` when there is none."""
     name = SUPPORTED.get(domain_module)
-    return import_module(f"twin.kernels.{name}") if name else None
+    if name is None:
+        return None
+    _drop_stale_cache()
+    return import_module(f"twin.kernels.{name}")
+
+
+def _drop_stale_cache() -> None:
+    """Delete the compiled kernels when any source they are built from changed.
+
+    numba's cache checks only the file that defines a function, not the
+    kernels and constants it uses from other modules (the engine, the
+    domains), so an edit there would otherwise run stale machine code.
+    """
+    sources = sorted(_HERE.glob("*.py")) + [_HERE.parent / "core.py"]
+    sources += [_HERE.parent / "domains" / f"{name}.py" for name in SUPPORTED]
+    digest = hashlib.sha256(b"".join(path.read_bytes() for path in sources)).hexdigest()
+    cache = _HERE / "__pycache__"
+    stamp = cache / "kernel-sources.sha256"
+    try:
+        if stamp.read_text() == digest:
+            return
+    except OSError:
+        pass
+    try:
+        for compiled in chain(cache.glob("*.nbi"), cache.glob("*.nbc")):
+            compiled.unlink(missing_ok=True)
+        cache.mkdir(exist_ok=True)
+        stamp.write_text(digest)
+    except OSError:
+        pass  # a read-only install: numba caches elsewhere and the sources do not change
