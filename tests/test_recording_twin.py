@@ -98,6 +98,8 @@ def test_expected_entities_and_one_frame_per_tick(recorded):
     plan = rows["world/plans/turtlebot_0"][0]["LineStrips3D:strips"][0]
     assert len(plan) >= 2 and all(z == pytest.approx(0.03) for _, _, z in plan)
     assert any("grasped" in r["TextLog:text"][0] for r in rows["world/events"])
+    axes = [r["Arrows3D:origins"] for r in rows["world/ik/target"] if r.get("Arrows3D:origins")]
+    assert axes and all(len(a) == 3 for a in axes)  # the IK target's three axes while the arm moves
 
 
 def gl_or_skip():

@@ -36,6 +36,7 @@ DEFAULT_RGBA = (0.5, 0.5, 0.5, 1.0)  # a geom with this rgba and a material take
 PLANE_MARGIN = 0.5  # m beyond the world's other geoms that an infinite plane is drawn
 PLAN_HEIGHT = 0.03  # m above the floor that planned paths are drawn
 AXIS_LENGTH = 0.08  # m, IK target axes
+IK_AXIS_COLORS = [(230, 50, 50), (50, 200, 50), (60, 90, 240)]  # x, y, z
 MAX_BUFFERED_FRAMES = 200  # pose frames kept before they are sent: few large chunks, bounded memory
 
 G = mujoco.mjtGeom
@@ -234,7 +235,8 @@ class TwinDrawer:
         self.control_tick = 0
         self._since_poses = 0
         self._plans: dict[int, int | None] = {}
-        self._ik_shown = False
+        self._ik_last = None
+        self._ik_frames: list[tuple[dict[str, int], tuple | None]] = []
         self._held: object | None = None
         self._logs: dict[str, tuple[list | None, int]] = {}
 
@@ -247,6 +249,8 @@ class TwinDrawer:
 
     def draw_static(self, stream: rr.RecordingStream, domain) -> None:
         self.scene.log_geometry(stream)
+        stream.log("world/ik/target", rr.Arrows3D.from_fields(colors=IK_AXIS_COLORS, radii=0.004), static=True)
+        stream.log("world/ik/waypoint", rr.Points3D.from_fields(colors=[(250, 200, 40)], radii=0.012), static=True)
 
     def draw(self, stream: rr.RecordingStream, domain, engine) -> None:
         """At an episode's start (every pose) and at every tick's end (the poses since the last frame)."""
@@ -255,18 +259,18 @@ class TwinDrawer:
         if starting:
             self.episode += 1
             self._plans, self._held, self._logs = {}, None, {}
-            for path in ("world/plans", "world/ik"):
-                stream.log(path, rr.Clear(recursive=True))
+            stream.log("world/plans", rr.Clear(recursive=True))
         else:
             self.tick += 1
         self.episode_tick = engine.t
         stream.set_time("control_tick", sequence=self.control_tick)
+        times = self._times(False)
         if starting or self._since_poses:
-            self.scene.capture(self._times(False), everything=starting)
+            self.scene.capture(times, everything=starting)
             self._since_poses = 0
-        if self.scene.pending >= MAX_BUFFERED_FRAMES:
-            self.scene.flush(stream)
-        self._controllers(stream)
+        self._controllers(stream, times)
+        if self.scene.pending + len(self._ik_frames) >= MAX_BUFFERED_FRAMES:
+            self.flush(stream)
 
     def attach(self, stream: rr.RecordingStream) -> None:
         """Follow the physics between ticks (poses every ``control_every`` control periods)."""
@@ -278,7 +282,12 @@ class TwinDrawer:
         if self.after_control in self.domain.control_listeners:
             self.domain.control_listeners.remove(self.after_control)
         if self.stream is not None:
-            self.scene.flush(self.stream)
+            self.flush(self.stream)
+
+    def flush(self, stream: rr.RecordingStream) -> None:
+        """Send the buffered frames (poses, IK targets)."""
+        self.scene.flush(stream)
+        self._flush_ik(stream)
 
     def after_control(self) -> None:
         """Called by the domain after every control period."""
@@ -289,18 +298,18 @@ class TwinDrawer:
         self._since_poses = 0
         times = self._times(True)
         self.scene.capture(times)
-        if self.scene.pending >= MAX_BUFFERED_FRAMES:
-            self.scene.flush(self.stream)
         for name, value in times.items():
             self.stream.set_time(name, sequence=value)
-        self._controllers(self.stream)
+        self._controllers(self.stream, times)
+        if self.scene.pending + len(self._ik_frames) >= MAX_BUFFERED_FRAMES:
+            self.flush(self.stream)
 
     # -- controllers -------------------------------------------------------------------------------
 
-    def _controllers(self, stream: rr.RecordingStream) -> None:
+    def _controllers(self, stream: rr.RecordingStream, times: dict[str, int]) -> None:
         team = self.domain.team
         self._log_plans(stream, team)
-        self._log_ik(stream, team.manip)
+        self._capture_ik(times, team.manip)
         self._log_events(stream, team)
 
     def _log_plans(self, stream: rr.RecordingStream, team) -> None:
@@ -318,22 +327,36 @@ class TwinDrawer:
                                                    labels=[f"turtlebot_{i} plan"]))
             self._plans[i] = None if path is None else id(path)
 
-    def _log_ik(self, stream: rr.RecordingStream, manip) -> None:
+    def _capture_ik(self, times: dict[str, int], manip) -> None:
+        """Keep the IK target (a pose) and the waypoint it moves to, when they changed; none while the arm rests."""
         target = manip.ik.frame_task.transform_target_to_world if manip.status is Status.RUNNING else None
         if target is None:
-            if self._ik_shown:
-                stream.log("world/ik", rr.Clear(recursive=True))
-                self._ik_shown = False
+            state = None
+        else:
+            segment = manip.segment
+            waypoint = segment["p1"] if segment is not None and "p1" in segment else None
+            state = (np.asarray(target.translation(), float), np.asarray(target.rotation().as_matrix(), float),
+                     None if waypoint is None else np.asarray(waypoint, float))
+        if _same_ik(state, self._ik_last):
             return
-        p = np.asarray(target.translation())
-        r = np.asarray(target.rotation().as_matrix())
-        stream.log("world/ik/target", rr.Arrows3D(origins=[p] * 3, vectors=(r * AXIS_LENGTH).T,
-                                                  colors=[(230, 50, 50), (50, 200, 50), (60, 90, 240)]))
-        segment = manip.segment
-        if segment is not None and "p1" in segment:
-            stream.log("world/ik/waypoint", rr.Points3D([segment["p1"]], radii=0.012, colors=[(250, 200, 40)],
-                                                        labels=["IK waypoint"]))
-        self._ik_shown = True
+        self._ik_last = state
+        self._ik_frames.append((times, state))
+
+    def _flush_ik(self, stream: rr.RecordingStream) -> None:
+        """Send the IK frames as columns: three axis arrows and a point per frame, none while the arm rests."""
+        if not self._ik_frames:
+            return
+        frames, self._ik_frames = self._ik_frames, []
+        indexes = [rr.TimeColumn(name, sequence=[t[name] for t, _ in frames]) for name in frames[0][0]]
+        moving = [state for _, state in frames if state is not None]
+        origins = np.array([state[0] for state in moving for _ in range(3)]).reshape(-1, 3)
+        vectors = np.array([(state[1] * AXIS_LENGTH).T for state in moving]).reshape(-1, 3)
+        stream.send_columns("world/ik/target", indexes=indexes, columns=rr.Arrows3D.columns(
+            origins=origins, vectors=vectors).partition([0 if state is None else 3 for _, state in frames]))
+        points = [state[2] for _, state in frames if state is not None and state[2] is not None]
+        stream.send_columns("world/ik/waypoint", indexes=indexes, columns=rr.Points3D.columns(
+            positions=np.array(points).reshape(-1, 3)).partition(
+            [0 if state is None or state[2] is None else 1 for _, state in frames]))
 
     def _log_events(self, stream: rr.RecordingStream, team) -> None:
         held = team.manip.held
@@ -354,3 +377,11 @@ class TwinDrawer:
                 stream.log("world/events", rr.TextLog(line, level=level))
             self._logs[source] = (lines, len(lines))
 
+
+
+def _same_ik(a, b) -> bool:
+    if a is None or b is None:
+        return a is b
+    if (a[2] is None) != (b[2] is None):
+        return False
+    return all(x is None or np.array_equal(x, y) for x, y in zip(a, b))
