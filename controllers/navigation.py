@@ -121,6 +121,18 @@ class Planner2D:
                 return False
         return True
 
+    def escape(self, start: tuple[float, float], others: Sequence[tuple[float, float, float]] = (),
+               reach: float = 0.6) -> tuple[float, float] | None:
+        """The nearest free point within ``reach`` of a start that is not free (rings of 5 cm, 24 headings)."""
+        for k in range(1, round(reach / 0.05) + 1):
+            r = 0.05 * k
+            for n in range(24):
+                a = 2 * math.pi * n / 24
+                x, y = start[0] + r * math.cos(a), start[1] + r * math.sin(a)
+                if 0 <= x <= self.map.width and 0 <= y <= self.map.height and self.valid(x, y, others):
+                    return x, y
+        return None
+
     def plan(
         self,
         start: tuple[float, float],
@@ -214,7 +226,13 @@ class Navigator(Controller):
         gx, gy = float(goal[0]), float(goal[1])
         tol = float(goal[2]) if len(goal) > 2 else 0.05
         x, y, _ = self.base.pose()
-        self.path = self.planner.plan((x, y), (gx, gy), list(self.others()), seed=self.seed + self.planner.plans)
+        others = list(self.others())
+        self.path = self.planner.plan((x, y), (gx, gy), others, seed=self.seed + self.planner.plans)
+        if self.path is None and not self.planner.valid(x, y, others):
+            # pushed where the map says obstacle (e.g. under the table's edge): back out to the nearest free point
+            free = self.planner.escape((x, y), others)
+            rest = None if free is None else self.planner.plan(free, (gx, gy), others, seed=self.seed + self.planner.plans)
+            self.path = None if rest is None else [(x, y), *rest]
         if self.path is None:
             self.base.stop()
             return self.fail(self.planner.last_reason)

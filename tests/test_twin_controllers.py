@@ -253,3 +253,22 @@ def test_go_tool_waits_then_times_out_without_a_pass(arena_a):
     assert team.go_tools[1].waited == team.go_tool_wait * team.tick_control
     x, y, _ = a.turtlebots[1].pose()
     assert math.dist((x, y), a.layout.table_spots[1]) < 0.05
+
+
+def test_a_robot_pushed_under_the_table_edge_backs_out_and_navigates(arena_a):
+    a = arena_a
+    a.reset()
+    lay = a.layout
+    bot = a.turtlebots[0]
+    x0, y0, x1, y1 = lay.table_rect
+    start = (x0 + 0.1, y1 - 0.25)  # clear of the legs and the Fetch; the base fits under the top, the map says obstacle
+    bot.set_pose(*start, 0.0)
+    a.sim.forward()
+    nav = Navigator(a.sim, bot, lay.map, seed=3)
+    nav.start((*lay.wait_spot, 0.05), 2000)
+    assert nav.status is Status.RUNNING, nav.reason
+    assert not nav.planner.valid(*start)
+    assert nav.path[0] == pytest.approx(start, abs=1e-6) and nav.planner.valid(*nav.path[1])
+    run(a, nav)
+    assert nav.status is Status.SUCCEEDED, nav.reason
+    assert math.dist(bot.pose()[:2], lay.wait_spot) < 0.1
