@@ -105,27 +105,24 @@ class VectorEnv:
         ``actions`` is an integer array ``[num_envs, n_agents]``; only ready
         agents' entries take effect (busy agents' are ignored).
         """
-        actions = self._checked(actions)
-        self.kernel.step(self._params, self._world, self._books, actions, self._obs, self._state, self.auto_reset)
-        return self._decision()
-
-    def _checked(self, actions) -> np.ndarray:
         actions = np.asarray(actions)
         shape = (self.num_envs, len(self.agents))
         if actions.shape != shape:
             raise ActionError(f"actions must have shape {shape} (envs, agents {list(self.agents)}), got {actions.shape}")
         if not np.issubdtype(actions.dtype, np.integer):
             raise ActionError(f"actions must be integers, got dtype {actions.dtype}")
-        books = self._books
-        live = books.ready & ~books.done[:, None]
-        bad = live & ((actions < 0) | (actions >= self.action_counts))
-        if bad.any():
-            b, i = np.argwhere(bad)[0]
+        actions = np.ascontiguousarray(actions, np.int64)
+        bad = self.kernel.step(
+            self._params, self._world, self._books, actions, self.action_counts, self._obs, self._state,
+            self.auto_reset,
+        )
+        if bad >= 0:
+            b, i = divmod(bad, len(self.agents))
             raise ActionError(
                 f"env {b}: agent {self.agents[i]!r} is ready and needs an action in 0..{self.action_counts[i] - 1}, "
                 f"got {actions[b, i]}"
             )
-        return np.ascontiguousarray(actions, np.int64)
+        return self._decision()
 
     def _decision(self) -> VectorDecision:
         books = self._books

@@ -92,6 +92,19 @@ def reset_books(books: Books, b: int) -> None:
 
 
 @helper
+def first_bad_action(books: Books, actions: np.ndarray, action_counts: np.ndarray) -> int:
+    """``b * n + i`` of the first ready agent i of a live env b whose action is out of range, else -1."""
+    n = actions.shape[1]
+    for b in range(actions.shape[0]):
+        if books.done[b]:
+            continue
+        for i in range(n):
+            if books.ready[b, i] and not 0 <= actions[b, i] < action_counts[i]:
+                return b * n + i
+    return -1
+
+
+@helper
 def idle(books: Books, b: int) -> None:
     """A finished environment that is not reset: nothing happens, so its span is empty."""
     books.joint_reward[b] = 0.0

@@ -330,12 +330,18 @@ def reset(p: Params, w: World, books: Books, obs: np.ndarray, state: np.ndarray,
 
 @entry_point
 def step(
-    p: Params, w: World, books: Books, actions: np.ndarray, obs: np.ndarray, state: np.ndarray, auto_reset: bool
-) -> None:
-    """Advance every environment to its next decision point (``MacroEngine.step``).
+    p: Params, w: World, books: Books, actions: np.ndarray, action_counts: np.ndarray, obs: np.ndarray,
+    state: np.ndarray, auto_reset: bool,
+) -> int:
+    """Advance every environment to its next decision point (``MacroEngine.step``); -1.
 
     Environments that were already done are reset instead when ``auto_reset``
-    is set, else left as they are (:func:`engine.idle`)."""
+    is set, else left as they are (:func:`engine.idle`).  If a ready agent's
+    action is out of range nothing changes and the result is ``b * n + i``
+    (:func:`engine.first_bad_action`)."""
+    bad = engine.first_bad_action(books, actions, action_counts)
+    if bad >= 0:
+        return bad
     n_agents = p.n_tbs + 1
     for b in range(actions.shape[0]):
         if books.done[b]:
@@ -363,3 +369,4 @@ def step(
             if books.ready[b, i]:
                 _observe(p, w, b, i, obs[b, i])
         _write_state(p, w, books.status, b, state[b])
+    return -1
