@@ -17,7 +17,7 @@ install: $(BIN)/twin
 
 main: install
 	$(BIN)/twin rollout box-pushing --policy scripted --episodes 100 -o grid=10
-	$(BIN)/twin rollout warehouse-a --policy scripted --episodes 100
+	$(BIN)/twin bench quick --jobs 2 --out runs/bench/quick
 
 test: install
 	$(BIN)/python -m pytest

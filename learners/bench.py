@@ -192,10 +192,13 @@ def run_bench(suite: Suite, out: Path | str, seeds: int | None = None, jobs: int
                 except Exception as exc:  # one broken run must not cost the others their results
                     done(run, exc)
         elif pending:
-            with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+            pool = ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn"))
+            try:
                 futures = {pool.submit(execute, run, out): run for run in pending}
                 for future in as_completed(futures):
                     done(futures[future], future.exception())
+            finally:  # on an interrupt, start no further run
+                pool.shutdown(wait=True, cancel_futures=True)
     finally:
         bar.close()
     markdown = write_tables(suite, runs, out, baselines)
