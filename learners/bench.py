@@ -95,7 +95,8 @@ def _settings(snapshot: dict[str, Any]) -> dict[str, Any]:
     """What must agree between a run directory and the suite's run for it to be skipped or resumed."""
     run = {k: v for k, v in snapshot["run"].items() if k != "episodes"}
     return {"learner": snapshot["learner"], "seed": snapshot["seed"], "run": run,
-            "hyperparameters": snapshot["hyperparameters"], "scenario options": snapshot["scenario"]["options"]}
+            "hyperparameters": snapshot["hyperparameters"], "scenario options": snapshot["scenario"]["options"],
+            "fidelity": snapshot["scenario"].get("fidelity", "abstract")}
 
 
 def _check_directory(run: Run, out: Path) -> None:
@@ -107,7 +108,7 @@ def _check_directory(run: Run, out: Path) -> None:
     wanted = json.loads(json.dumps({
         "learner": setup.learner, "seed": setup.seed, "run": dataclasses.asdict(setup.run),
         "hyperparameters": dataclasses.asdict(setup.learner_config),
-        "scenario": {"options": setup.scenario_options}}))
+        "scenario": {"options": setup.scenario_options, "fidelity": setup.fidelity}}))
     try:
         found = _settings(json.loads(config.read_text()))
     except (json.JSONDecodeError, KeyError) as exc:

@@ -12,6 +12,7 @@
     learners = ["mac_iac", "mac_iaicc"]
     preset = "quick"                   # optional: this preset for every learner (default: the matching one)
     settings = { episodes = 3000 }     # optional: settings over the presets, for every learner
+    fidelity = "abstract"              # optional: abstract (default) or physics
 
 Settings come from the learner's defaults, the preset, the suite's ``settings``,
 then ``twin bench --episodes``; every run is resolved when the suite is read,
@@ -32,7 +33,7 @@ if TYPE_CHECKING:
 
 SUITE_DIR = Path(__file__).parent / "suites"
 SUITE_FIELDS = {"description", "seeds", "scenario"}
-SCENARIO_FIELDS = {"name", "id", "options", "learners", "preset", "settings"}
+SCENARIO_FIELDS = {"name", "id", "options", "learners", "preset", "settings", "fidelity"}
 
 
 class SuiteError(ValueError):
@@ -47,6 +48,7 @@ class SuiteScenario:
     learners: tuple[str, ...]
     preset: str | None
     settings: dict[str, Any]
+    fidelity: str = "abstract"
 
 
 @dataclass(frozen=True)
@@ -86,9 +88,12 @@ class Suite:
             for learner in sc.learners:
                 field = f"scenario[{i}] ({sc.name}), learner {learner!r}"
                 try:
-                    setups = [resolve_setup(learner, sc.id, sc.options, sc.preset, overrides, seed)
+                    setups = [resolve_setup(learner, sc.id, sc.options, sc.preset, overrides, seed,
+                                            sc.fidelity)
                               for seed in range(seeds)]
-                    registry.resolve_options(registry.entry(sc.id), setups[0].scenario_options)
+                    item = registry.entry(sc.id)
+                    item.fidelity_module(sc.fidelity)
+                    registry.resolve_options(item, setups[0].scenario_options, sc.fidelity)
                 except (ValueError, registry.UnknownScenarioError) as exc:
                     raise SuiteError(f"suite file {self.path}: {field}: {exc}") from exc
                 if resolved_options is None:
@@ -167,8 +172,11 @@ def _scenario(fail, i: int, table: dict[str, Any]) -> SuiteScenario:
     preset = table.get("preset")
     if preset is not None and not isinstance(preset, str):
         raise fail(f"{where}.preset", f"must be a preset name, got {preset!r}")
+    fidelity = table.get("fidelity", "abstract")
+    if fidelity not in registry.FIDELITIES:
+        raise fail(f"{where}.fidelity", f"must be one of {list(registry.FIDELITIES)}, got {fidelity!r}")
     for key in ("options", "settings"):
         if not isinstance(table.get(key, {}), dict):
             raise fail(f"{where}.{key}", f"must be a table, got {table[key]!r}")
     return SuiteScenario(name, scenario_id, dict(table.get("options", {})), tuple(learners), preset,
-                         dict(table.get("settings", {})))
+                         dict(table.get("settings", {})), fidelity)

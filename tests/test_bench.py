@@ -122,6 +122,7 @@ def test_unknown_suite_lists_the_shipped_ones(capsys):
     (('learners = ["mac_iac", "mac_cen_q"]', 'learners = "mac_iac"'), "scenario[0].learners"),
     (("seeds = 2", "seeds = 0"), "seeds"),
     (('id = "box-pushing"', 'id = "box-pushing"\ngrids = 4'), "scenario[0].grids"),
+    (('preset = "quick"', 'preset = "quick"\nfidelity = "phys"'), "scenario[0].fidelity"),
     (('preset = "quick"', 'preset = "quick"\nname = "bp4"'), None),  # a TOML error: a key defined twice
 ])
 def test_malformed_suite_file_names_file_and_field(tmp_path, change, field):
