@@ -74,3 +74,33 @@ def test_record_every_keeps_only_every_kth_episode(tmp_path, capsys):
 def test_view_of_a_missing_file_is_a_clear_error(tmp_path, capsys):
     assert main(["view", str(tmp_path / "nothing.rrd")]) == 2
     assert "no recording file" in capsys.readouterr().err
+
+
+TINY_TRAINING = ["box-pushing", "-o", "grid=4", "--learner", "mac_iac", "--episodes", "8", "--set", "eval_every=4",
+                 "--set", "eval_episodes=2", "--set", "episodes_per_train=4", "--envs", "2", "--no-progress"]
+
+
+def recorded_episodes(path):
+    return sorted({row["episode"] for row in entity_rows(path)["team/reward"]})
+
+
+def test_train_records_every_kth_evaluation(tmp_path, capsys):
+    evals = tmp_path / "evals"
+    assert main(["train", *TINY_TRAINING, "--out", str(tmp_path / "run"), "--record", str(evals),
+                 "--record-every-eval", "2"]) == 0
+    assert sorted(p.name for p in evals.iterdir()) == ["eval-0000000.rrd", "eval-0000008.rrd"]  # evaluations 0, 4, 8
+    for path in evals.iterdir():  # the episodes the first of the two evaluation environments ran
+        assert recorded_episodes(path) == [0]
+    one = tmp_path / "all.rrd"
+    assert main(["train", *TINY_TRAINING, "--out", str(tmp_path / "run2"), "--record", str(one)]) == 0
+    assert recorded_episodes(one) == [0, 1, 2]
+    capsys.readouterr()
+
+
+def test_eval_records_the_greedy_episodes(tmp_path, capsys):
+    assert main(["train", *TINY_TRAINING, "--out", str(tmp_path / "run")]) == 0
+    path = tmp_path / "eval.rrd"
+    assert main(["eval", str(tmp_path / "run" / "checkpoint.pt"), "--episodes", "3", "--envs", "1",
+                 "--record", str(path), "--record-every", "2"]) == 0
+    assert "recorded 2 episode(s)" in capsys.readouterr().out
+    assert recorded_episodes(path) == [0, 1]
