@@ -1,22 +1,26 @@
 """The compiled vector environments are the Python domains, step for step.
 
-B kernel environments and B independent Python environments get the same
-random actions (busy agents' entries are often garbage, which both must
-ignore) over several auto-reset episodes; every decision point must agree
-exactly.  The first run compiles the kernels (numba, cached afterwards).
+B kernel environments and B independent Python environments, seeded alike,
+get the same random actions (busy agents' entries are often garbage, which
+both must ignore) over several auto-reset episodes; every decision point must
+agree exactly.  The first run compiles the kernels (numba, cached afterwards).
 """
+
+import random
 
 import numpy as np
 import pytest
+from numba import njit
 
 import twin
 from twin.core import ActionError
+from twin.kernels import python_random as pyrandom
 from twin.kernels.rounding import python_round
 from twin.registry import OptionError, UnknownScenarioError
 
 from conftest import VARIANTS
 
-SUPPORTED_DOMAINS = ("box-pushing", "warehouse")
+SUPPORTED_DOMAINS = ("box-pushing", "capture-target", "warehouse")
 CASES = [(s, o) for s, o in VARIANTS if s.startswith(SUPPORTED_DOMAINS)] + [
     ("box-pushing", {"grid": 8, "rewards": "corl", "primitive": True}),
     ("box-pushing", {"grid": 6, "horizon": 15}),
@@ -58,7 +62,7 @@ def test_vector_steps_exactly_like_python_envs(case):
     scenario_id, options = case
     vec = twin.make_vector(scenario_id, num_envs=NUM_ENVS, auto_reset=True, **options)
     envs = [twin.make(scenario_id, **options) for _ in range(NUM_ENVS)]
-    rng = np.random.default_rng(len(CASE_IDS[CASES.index(case)]))
+    rng = np.random.default_rng(CASES.index(case))
     batch = vec.reset(seeds=list(range(NUM_ENVS)))
     decisions = [env.reset_decision(b) for b, env in enumerate(envs)]
     for b, env in enumerate(envs):
@@ -74,7 +78,7 @@ def test_vector_steps_exactly_like_python_envs(case):
         for b, env in enumerate(envs):
             if decisions[b].done:
                 episodes[b] += 1
-                decisions[b] = env.reset_decision(b)
+                decisions[b] = env.reset_decision()  # continues the seeded random stream, as auto-reset does
             else:
                 decisions[b] = env.step_decision(actions[b].tolist())
             assert_same(decisions[b], batch, b, env.engine, f"env {b} step {k}")
@@ -102,6 +106,38 @@ def test_python_round_is_pythons_round():
     assert [python_round(v, 2) for v in values] == [round(v, 2) for v in values]
 
 
+@njit
+def python_random_draws(key, key_length, count):
+    mt, pos = np.zeros((1, pyrandom.N), np.uint32), np.zeros(1, np.int64)
+    pyrandom.seed(mt, pos, 0, key, key_length)
+    out = np.empty((count, 3))
+    for k in range(count):
+        out[k, 0] = pyrandom.random(mt, pos, 0)
+        out[k, 1] = pyrandom.randbelow(mt, pos, 0, 5)
+        out[k, 2] = pyrandom.randbelow(mt, pos, 0, 1_000_003)
+    return out
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2**32 + 5, -7, 2**64 - 1])
+def test_kernel_random_is_pythons_random(seed):
+    words = pyrandom.seed_words(seed)
+    got = python_random_draws(np.array(words + [0], np.uint32), len(words), 700)  # past one 624-word twist
+    rng = random.Random(seed)
+    want = [(rng.random(), rng.randrange(5), rng.randrange(1_000_003)) for _ in range(700)]
+    assert got.tolist() == [list(map(float, row)) for row in want]
+
+
+def test_seeds_choose_the_random_streams():
+    vec = twin.make_vector("capture-target", num_envs=3)
+    first = vec.reset(seeds=7)
+    again = vec.reset(seeds=[7, 8, 9])
+    np.testing.assert_array_equal(first.state, again.state)
+    env = twin.make("capture-target")
+    np.testing.assert_array_equal(env.reset_decision(8).state, again.state[1])
+    unseeded = twin.make_vector("capture-target", num_envs=64).reset()
+    assert len({row.tobytes() for row in unseeded.state}) > 1
+
+
 def test_bad_input_names_the_problem():
     vec = twin.make_vector("warehouse-a", num_envs=2)
     vec.reset()
@@ -117,8 +153,10 @@ def test_bad_input_names_the_problem():
         vec.reset(mask=[1, 0, 1])
     with pytest.raises(ValueError, match="seeds must be one int or 2 ints"):
         vec.reset(seeds=[1, 2, 3])
-    with pytest.raises(OptionError, match="'capture-target'.*no vector kernel.*box_pushing"):
-        twin.make_vector("capture-target", num_envs=2)
+    with pytest.raises(ValueError, match=r"seeds must be ints with \|seed\| < 2\*\*64, got 1.5 for env 1"):
+        vec.reset(seeds=[1, 1.5])
+    with pytest.raises(OptionError, match="'overcooked-a'.*no vector kernel.*box_pushing"):
+        twin.make_vector("overcooked-a", num_envs=2)
     with pytest.raises(UnknownScenarioError, match="did you mean"):
         twin.make_vector("warehouse-z", num_envs=2)
     with pytest.raises(OptionError, match="no option 'grid'"):

@@ -8,12 +8,14 @@ from decision point to decision point in a numba kernel
 ``env.step_decision`` on B independent Python environments — busy agents'
 actions are ignored, observations are refreshed only for agents that became
 ready, and the Mac-CERTs / Mac-JERTs books are kept the same way — which
-``tests/test_vector.py`` checks step for step.  Only the deterministic domains
-(Box Pushing, the abstract Warehouse) have kernels.
+``tests/test_vector.py`` checks step for step (Capture Target's kernel draws
+Python's random numbers, so it matches under the same seeds).  Box Pushing,
+Capture Target and the abstract Warehouse have kernels.
 """
 
 from __future__ import annotations
 
+import random
 from dataclasses import dataclass
 from typing import Any, Sequence
 
@@ -81,23 +83,53 @@ class VectorEnv:
         self._books = new_books(num_envs, len(self.agents))
         self._obs = np.zeros((num_envs, len(self.agents), max(self.obs_sizes)), np.float32)
         self._state = np.zeros((num_envs, self.state_size), np.float32)
+        self._seeded = np.zeros(num_envs, np.bool_)
 
     def reset(self, seeds: int | Sequence[int] | None = None, mask: Sequence[bool] | None = None) -> VectorDecision:
         """Reset every environment (or those where ``mask`` is set) to its first decision point.
 
-        The kernel domains draw no randomness, so ``seeds`` (one per environment,
-        or one for all) is checked for shape only and changes nothing.
+        Seeds work as ``env.reset(seed)`` per environment: one per environment,
+        or one int ``s`` for env b's ``s + b``; with ``None`` an environment
+        never seeded is seeded from the OS and a seeded one continues its
+        random stream.  Box Pushing and the Warehouse draw no random numbers.
         """
-        if seeds is not None and np.ndim(seeds) and np.shape(seeds) != (self.num_envs,):
-            raise ValueError(f"seeds must be one int or {self.num_envs} ints (one per env), got shape {np.shape(seeds)}")
         if mask is None:
             mask = np.ones(self.num_envs, np.bool_)
         else:
             mask = np.asarray(mask)
             if mask.shape != (self.num_envs,) or mask.dtype != np.bool_:
                 raise ValueError(f"mask must be {self.num_envs} booleans (one per env), got {mask.dtype} of shape {mask.shape}")
+        per_env = self._seeds(seeds, mask)
+        if hasattr(self.kernel, "seed"):
+            from twin.kernels.python_random import seed_words
+
+            keys = np.zeros((self.num_envs, 2), np.uint32)
+            lengths = np.zeros(self.num_envs, np.int64)
+            for b, seed in enumerate(per_env):
+                if seed is not None:
+                    words = seed_words(seed)
+                    keys[b, :len(words)] = words
+                    lengths[b] = len(words)
+            self.kernel.seed(self._world, lengths > 0, keys, lengths)
+        self._seeded |= mask
         self.kernel.reset(self._params, self._world, self._books, self._obs, self._state, mask)
         return self._decision()
+
+    def _seeds(self, seeds, mask: np.ndarray) -> list[int | None]:
+        """Each environment's new seed, or ``None`` to keep its random stream."""
+        if seeds is None:
+            fresh = mask & ~self._seeded
+            return [random.SystemRandom().getrandbits(64) if f else None for f in fresh]
+        if np.ndim(seeds) == 0:
+            seeds = [int(seeds) + b for b in range(self.num_envs)]
+        elif np.shape(seeds) != (self.num_envs,):
+            raise ValueError(f"seeds must be one int or {self.num_envs} ints (one per env), got shape {np.shape(seeds)}")
+        out = []
+        for b, seed in enumerate(seeds):
+            if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or not abs(int(seed)) < 2**64:
+                raise ValueError(f"seeds must be ints with |seed| < 2**64, got {seed!r} for env {b}")
+            out.append(int(seed) if mask[b] else None)
+        return out
 
     def step_decision(self, actions: np.ndarray) -> VectorDecision:
         """Advance every environment to its next decision point.
@@ -146,7 +178,7 @@ class VectorEnv:
 
 
 def make_vector(scenario_id: str, num_envs: int, auto_reset: bool = False, **options: Any) -> VectorEnv:
-    """B environments of a scenario on its compiled kernel (Box Pushing and the Warehouse variants)."""
+    """B environments of a scenario on its compiled kernel (Box Pushing, Capture Target, the Warehouse)."""
     from twin.kernels import SUPPORTED, kernel_module
 
     if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:

@@ -2,7 +2,11 @@
 
 One module per domain holds its tick and macro-action logic as ``@njit``
 kernels over per-environment state arrays; :mod:`twin.kernels.engine` holds
-the macro-action books (readiness, Mac-CERTs / Mac-JERTs) they share.  The
+the macro-action books (readiness, Mac-CERTs / Mac-JERTs) they share.  A
+kernel module provides ``Params`` and ``params_from(domain, horizon)`` (the
+facts, copied from a built Python domain), ``World`` and ``new_world`` (the
+per-environment state), ``reset`` and ``step``, and ``seed`` if the domain
+draws random numbers.  The
 Python domains stay the reference semantics: ``tests/test_vector.py`` checks
 the kernels against them step for step.  :mod:`twin.vector` is the user API.
 """
@@ -16,7 +20,7 @@ from pathlib import Path
 from types import ModuleType
 
 # Python domain module name -> kernel module name (both under their packages).
-SUPPORTED = {"box_pushing": "box_pushing", "warehouse": "warehouse"}
+SUPPORTED = {"box_pushing": "box_pushing", "capture_target": "capture_target", "warehouse": "warehouse"}
 
 _HERE = Path(__file__).parent
 
