@@ -23,6 +23,7 @@ import contextlib
 import csv
 import dataclasses
 import json
+import os
 import platform
 import random
 import time
@@ -37,6 +38,7 @@ import torch
 from tqdm import tqdm
 
 import twin
+from twin.workers import EnvWorkers, step_all
 from learners import checkpoint
 from learners.actors import Controller
 from learners.base import EnvSpec
@@ -69,6 +71,8 @@ class RunConfig:
     eval_episodes: int = 10
     eval_mode: str = "greedy"           # "greedy" or "sample" (the reference samples without ε)
     checkpoint_every: int = 1_000
+    processes: int = 0                  # rollout worker processes for the training envs: 0 = one per core on the
+                                        # physics twin, none (this process) on abstract scenarios; 1 = none
     collection: str = "every"           # "every": each batch episode runs to its end; "first-finished": the
                                         # reference's first episodes to finish on envs in lockstep (learners.collection)
 
@@ -78,6 +82,8 @@ class RunConfig:
                 raise ValueError(f"setting {name!r} must be at least 1, got {getattr(self, name)}")
         if self.envs < 0:
             raise ValueError(f"setting 'envs' must be >= 0, got {self.envs}")
+        if self.processes < 0:
+            raise ValueError(f"setting 'processes' must be >= 0, got {self.processes}")
         if self.eval_mode not in ("greedy", "sample"):
             raise ValueError(f"setting 'eval_mode' must be 'greedy' or 'sample', got {self.eval_mode!r}")
         if self.collection not in ("every", "first-finished"):
@@ -150,6 +156,15 @@ def _version(dist: str) -> str:
         return "unknown"
 
 
+def _rollout_workers(setup: TrainSetup) -> EnvWorkers | None:
+    """The training envs in worker processes (setting ``processes``), or None to keep them in this one."""
+    run = setup.run
+    processes = run.processes or ((os.cpu_count() or 1) if setup.fidelity == "physics" else 1)
+    if min(processes, run.slots) <= 1:
+        return None
+    return EnvWorkers(setup.scenario, run.slots, setup.fidelity, processes, **setup.scenario_options)
+
+
 def episode_seed(seed: int, stream: int, index: int) -> int:
     """The environment seed of episode ``index`` of a stream (training or evaluation) of a run."""
     return int(np.random.SeedSequence([seed, stream, index]).generate_state(1)[0])
@@ -182,9 +197,9 @@ def run_episodes(envs: Sequence, controller: Controller, seeds: Sequence[int], m
     while active:
         order = sorted(active)
         actions = controller.act(memory, order, [active[s][2] for s in order], mode, epsilon, rng)
-        for slot, action in zip(order, actions):
+        decisions = step_all([envs[s] for s in order], [a.tolist() for a in actions])
+        for slot, decision in zip(order, decisions):
             entry = active[slot]
-            decision = envs[slot].step_decision(action.tolist())
             entry[1].add(decision)
             entry[2] = decision
             if decision.done:
@@ -220,9 +235,10 @@ def _as_tuples(x):
 
 
 def _comparable(snapshot: dict[str, Any]) -> dict[str, Any]:
-    """A snapshot without what may change between sessions of one run (length, software)."""
+    """A snapshot without what may change between sessions of one run (length, rollout processes, software)."""
     out = json.loads(json.dumps(snapshot))
     out["run"].pop("episodes", None)
+    out["run"].pop("processes", None)  # the same episodes in any number of processes
     out.pop("software", None)
     return out
 
@@ -255,7 +271,8 @@ def train(setup: TrainSetup, out_dir: Path | str, resume: bool = False, progress
     random.seed(setup.seed)
     torch.manual_seed(setup.seed)
     rng = np.random.default_rng(setup.seed)
-    train_envs = [setup.make_env() for _ in range(run.slots)]
+    workers = _rollout_workers(setup)
+    train_envs = workers.envs if workers else [setup.make_env() for _ in range(run.slots)]
     eval_envs = [setup.make_env() for _ in range(min(run.slots, run.eval_episodes))]
     spec = EnvSpec.of(train_envs[0])
     learner = learner_class(setup.learner)(spec, setup.learner_config)
@@ -357,6 +374,8 @@ def train(setup: TrainSetup, out_dir: Path | str, resume: bool = False, progress
                 break
     finally:
         bar.close()
+        if workers:
+            workers.close()
         if writer:
             writer.close()
         if recordings:
