@@ -21,7 +21,7 @@ from torch import nn
 
 from learners.buffers import Transitions, lengths_mask, pad
 from learners.exploration import epsilon_soft_log_probs
-from learners.networks import FeedForwardNet, RecurrentNet
+from learners.networks import FeedForwardNet, NetGroup, RecurrentNet
 from learners.targets import crossed, hard_update, td_targets
 
 
@@ -95,12 +95,16 @@ def build_critic(kind: str, n_in: int, config: ActorCriticConfig) -> nn.Module:
     return RecurrentNet(n_in, 1, config.critic_mlp, config.critic_gru)
 
 
-def optimize(optimizer: torch.optim.Optimizer, loss: torch.Tensor, module: nn.Module, clip_norm: float) -> None:
-    optimizer.zero_grad()
-    loss.backward()
-    if clip_norm > 0:
-        nn.utils.clip_grad_norm_(module.parameters(), clip_norm)
-    optimizer.step()
+def optimize(optimizers: Sequence[torch.optim.Optimizer], losses: Sequence[torch.Tensor],
+             modules: Sequence[nn.Module], clip_norm: float) -> None:
+    """One step of each optimizer on its own module's loss (one backward through the sum: the losses are independent)."""
+    for optimizer in optimizers:
+        optimizer.zero_grad()
+    torch.stack(list(losses)).sum().backward()
+    for optimizer, module in zip(optimizers, modules):
+        if clip_norm > 0:
+            nn.utils.clip_grad_norm_(module.parameters(), clip_norm)
+        optimizer.step()
 
 
 def _at(values: torch.Tensor, index: torch.Tensor) -> torch.Tensor:
@@ -109,55 +113,64 @@ def _at(values: torch.Tensor, index: torch.Tensor) -> torch.Tensor:
 
 
 def critic_step(
-    critic: nn.Module,
-    target: nn.Module,
-    optimizer: torch.optim.Optimizer,
-    inputs: torch.Tensor,
-    batch: TransitionBatch,
+    critics: Sequence[nn.Module],
+    targets: Sequence[nn.Module],
+    optimizers: Sequence[torch.optim.Optimizer],
+    inputs: Sequence[torch.Tensor],
+    batches: Sequence[TransitionBatch],
     config: ActorCriticConfig,
-) -> tuple[torch.Tensor, float]:
-    """One TD step on ``V(x_start) -> G``; returns the advantages under the updated critic, and the loss.
+) -> tuple[list[torch.Tensor], list[float]]:
+    """One TD step of each critic on ``V(x_start) -> G``; returns the advantages under the updated critics, and the losses.
 
-    ``inputs`` (B, S, F) are the critic's inputs at every decision point the
-    transitions refer to; ``batch.start``/``batch.end`` index into its second axis.
+    Critic ``g`` reads ``inputs[g]`` (B, S, F), the critic's inputs at every
+    decision point its transitions refer to; ``batches[g].start``/``end``
+    index into its second axis.  The critics run together (:class:`NetGroup`).
     """
     with torch.no_grad():
-        next_value = _at(target(inputs).squeeze(-1), batch.end) * batch.not_done
-        returns = td_targets(batch.reward, batch.discount, next_value, batch.mask, config.n_step, config.td_lambda)
-    value = _at(critic(inputs).squeeze(-1), batch.start)
-    loss = ((returns - value) ** 2 * batch.mask).sum() / batch.mask.sum()
-    optimize(optimizer, loss, critic, config.grad_clip_norm)
+        returns = []
+        for next_values, batch in zip(NetGroup(targets)(inputs), batches):
+            next_value = _at(next_values.squeeze(-1), batch.end) * batch.not_done
+            returns.append(td_targets(batch.reward, batch.discount, next_value, batch.mask, config.n_step,
+                                      config.td_lambda))
+    losses = []
+    for values, batch, G in zip(NetGroup(critics)(inputs), batches, returns):
+        value = _at(values.squeeze(-1), batch.start)
+        losses.append(((G - value) ** 2 * batch.mask).sum() / batch.mask.sum())
+    optimize(optimizers, losses, critics, config.grad_clip_norm)
     with torch.no_grad():
-        advantage = (returns - _at(critic(inputs).squeeze(-1), batch.start)) * batch.mask
-    return advantage, loss.item()
+        advantages = [(G - _at(values.squeeze(-1), batch.start)) * batch.mask
+                      for values, batch, G in zip(NetGroup(critics)(inputs), batches, returns)]
+    return advantages, [loss.item() for loss in losses]
 
 
 def actor_step(
-    actor: RecurrentNet,
-    optimizer: torch.optim.Optimizer,
-    obs: torch.Tensor,
-    batch: TransitionBatch,
-    advantage: torch.Tensor,
+    actors: Sequence[RecurrentNet],
+    optimizers: Sequence[torch.optim.Optimizer],
+    obs: Sequence[torch.Tensor],
+    batches: Sequence[TransitionBatch],
+    advantages: Sequence[torch.Tensor],
     epsilon: float,
     config: ActorCriticConfig,
     allowed: torch.Tensor | None = None,
-) -> float:
-    """Ascend ``gamma^t * (A * log pi_eps(m | h) + beta * H(pi_eps))`` over the actor's decision points.
+) -> list[float]:
+    """Ascend ``gamma^t * (A * log pi_eps(m | h) + beta * H(pi_eps))`` over each actor's decision points.
 
-    ``obs`` (B, L, F) is the actor's input at each transition's decision point;
-    ``allowed`` (B, L, actions) restricts a centralized actor to the joint
-    actions consistent with the agents that were still busy.
+    ``obs[g]`` (B, L, F) is actor ``g``'s input at each of its transitions'
+    decision points; ``allowed`` (B, L, actions) restricts a single centralized
+    actor to the joint actions consistent with the agents that were still busy.
     """
-    log_probs = epsilon_soft_log_probs(actor(obs), epsilon, allowed)
-    log_pi = log_probs.gather(-1, batch.action.unsqueeze(-1)).squeeze(-1)
-    objective = log_pi * advantage
-    if config.entropy_weight:
-        entropy = -(log_probs.exp() * log_probs).sum(-1)
-        objective = objective + config.entropy_weight * entropy
-    objective = batch.weight * objective * batch.mask
-    loss = -objective.sum() / batch.mask.sum()
-    optimize(optimizer, loss, actor, config.grad_clip_norm)
-    return loss.item()
+    losses = []
+    for logits, batch, advantage in zip(NetGroup(actors)(obs), batches, advantages):
+        log_probs = epsilon_soft_log_probs(logits, epsilon, allowed)
+        log_pi = log_probs.gather(-1, batch.action.unsqueeze(-1)).squeeze(-1)
+        objective = log_pi * advantage
+        if config.entropy_weight:
+            entropy = -(log_probs.exp() * log_probs).sum(-1)
+            objective = objective + config.entropy_weight * entropy
+        objective = batch.weight * objective * batch.mask
+        losses.append(-objective.sum() / batch.mask.sum())
+    optimize(optimizers, losses, actors, config.grad_clip_norm)
+    return [loss.item() for loss in losses]
 
 
 def gather_rows(arrays: Sequence[np.ndarray], indices: Sequence[np.ndarray]) -> torch.Tensor:

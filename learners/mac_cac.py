@@ -48,12 +48,12 @@ class MacCAC(ActorCriticLearner):
         # squeeze by joint macro-action terminations (Mac-JERTs): every decision point
         batch = TransitionBatch.of([mac_jerts(ep) for ep in episodes], self.spec.gamma, self.spec.n_actions)
         h = pad([joint_observations(ep) for ep in episodes])
-        advantage, critic_loss = critic_step(
-            self.critic, self.critic_target, self.optimizers["critic"], h, batch, self.config)
+        (advantage,), (critic_loss,) = critic_step(
+            [self.critic], [self.critic_target], [self.optimizers["critic"]], [h], [batch], self.config)
         # Psi(. | h, m^undone): the joint actions consistent with the agents that were busy
         allowed = pad([conditional_mask(ep.ready[:-1], ep.macro, self.spec.n_actions) for ep in episodes],
                       value=True, dtype=torch.bool)
-        actor_loss = actor_step(self.actor, self.optimizers["actor"], h[:, :-1], batch, advantage, epsilon,
-                                self.config, allowed)
+        (actor_loss,) = actor_step([self.actor], [self.optimizers["actor"]], [h[:, :-1]], [batch], [advantage],
+                                   epsilon, self.config, allowed)
         return {"critic_loss": critic_loss, "actor_loss": actor_loss}
 

@@ -41,20 +41,22 @@ class MacIAC(ActorCriticLearner):
         self.controller = DecentralizedController(self.actors, softmax_head)
 
     def update(self, episodes: list[Episode], epsilon: float) -> dict[str, float]:
-        stats = {}
-        for i, actor in enumerate(self.actors):
+        obs, batches = [], []
+        for i in range(self.spec.n_agents):
             # squeeze agent i's trajectories: its own macro-actions only (Mac-CERTs)
             transitions = [mac_certs(ep, i) for ep in episodes]
             batch = TransitionBatch.of(transitions, self.spec.gamma)
             # h_i over the agent's decision points, plus the final one for bootstrapping
             points = [np.append(t.start, t.end[-1:]) for t in transitions]
-            obs = pad([ep.obs[i][p] for ep, p in zip(episodes, points)])
+            obs.append(pad([ep.obs[i][p] for ep, p in zip(episodes, points)]))
             own = torch.arange(batch.mask.shape[1]).expand_as(batch.mask)
-            local = replace(batch, start=own, end=own + 1)
-            critic, target = self.critics[i]
-            advantage, stats[f"critic_loss_{i}"] = critic_step(
-                critic, target, self.optimizers[f"critic_{i}"], obs, local, self.config)
-            stats[f"actor_loss_{i}"] = actor_step(
-                actor, self.optimizers[f"actor_{i}"], obs[:, :-1], local, advantage, epsilon, self.config)
-        return stats
+            batches.append(replace(batch, start=own, end=own + 1))
+        agents = range(self.spec.n_agents)
+        advantages, critic_losses = critic_step(
+            [c for c, _ in self.critics], [t for _, t in self.critics],
+            [self.optimizers[f"critic_{i}"] for i in agents], obs, batches, self.config)
+        actor_losses = actor_step(self.actors, [self.optimizers[f"actor_{i}"] for i in agents],
+                                  [o[:, :-1] for o in obs], batches, advantages, epsilon, self.config)
+        return {**{f"critic_loss_{i}": v for i, v in enumerate(critic_losses)},
+                **{f"actor_loss_{i}": v for i, v in enumerate(actor_losses)}}
 

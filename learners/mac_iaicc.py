@@ -49,18 +49,18 @@ class MacIAICC(ActorCriticLearner):
         return pad([ep.state for ep in episodes])
 
     def update(self, episodes: list[Episode], epsilon: float) -> dict[str, float]:
-        stats = {}
+        n = self.spec.n_agents
         x = self._critic_inputs(episodes)
-        for i, actor in enumerate(self.actors):
-            # agent i's Mac-CERTs, indexed into the joint sequence the critic reads
-            transitions = [mac_iaicc(ep, i).transitions for ep in episodes]
-            batch = TransitionBatch.of(transitions, self.spec.gamma)
-            critic, target = self.critics[i]
-            advantage, stats[f"critic_loss_{i}"] = critic_step(
-                critic, target, self.optimizers[f"critic_{i}"], x, batch, self.config)
-            # the actor sees only its own decision points
-            obs = gather_rows([ep.obs[i] for ep in episodes], [t.start for t in transitions])
-            stats[f"actor_loss_{i}"] = actor_step(
-                actor, self.optimizers[f"actor_{i}"], obs, batch, advantage, epsilon, self.config)
-        return stats
+        # agent i's Mac-CERTs, indexed into the joint sequence its critic reads
+        transitions = [[mac_iaicc(ep, i).transitions for ep in episodes] for i in range(n)]
+        batches = [TransitionBatch.of(t, self.spec.gamma) for t in transitions]
+        advantages, critic_losses = critic_step(
+            [c for c, _ in self.critics], [t for _, t in self.critics],
+            [self.optimizers[f"critic_{i}"] for i in range(n)], [x] * n, batches, self.config)
+        # each actor sees only its own decision points
+        obs = [gather_rows([ep.obs[i] for ep in episodes], [t.start for t in transitions[i]]) for i in range(n)]
+        actor_losses = actor_step(self.actors, [self.optimizers[f"actor_{i}"] for i in range(n)], obs, batches,
+                                  advantages, epsilon, self.config)
+        return {**{f"critic_loss_{i}": v for i, v in enumerate(critic_losses)},
+                **{f"actor_loss_{i}": v for i, v in enumerate(actor_losses)}}
 

@@ -48,16 +48,17 @@ class NaiveMacIACC(ActorCriticLearner):
             x = pad([joint_observations(ep) for ep in episodes])
         else:
             x = pad([ep.state for ep in episodes])
-        joint_advantage, critic_loss = critic_step(
-            self.critic, self.critic_target, self.optimizers["critic"], x, joint, self.config)
-        stats = {"critic_loss": critic_loss}
-        for i, actor in enumerate(self.actors):
+        (joint_advantage,), (critic_loss,) = critic_step(
+            [self.critic], [self.critic_target], [self.optimizers["critic"]], [x], [joint], self.config)
+        obs, batches, advantages = [], [], []
+        for i in range(self.spec.n_agents):
             # squeeze again by agent i's own terminations; joint transition k ends at point k+1
             transitions = [mac_certs(ep, i) for ep in episodes]
             batch = TransitionBatch.of(transitions, self.spec.gamma)
-            advantage = joint_advantage.gather(1, (batch.end - 1).clamp(min=0)) * batch.mask
-            obs = gather_rows([ep.obs[i] for ep in episodes], [t.start for t in transitions])
-            stats[f"actor_loss_{i}"] = actor_step(
-                actor, self.optimizers[f"actor_{i}"], obs, batch, advantage, epsilon, self.config)
-        return stats
+            batches.append(batch)
+            advantages.append(joint_advantage.gather(1, (batch.end - 1).clamp(min=0)) * batch.mask)
+            obs.append(gather_rows([ep.obs[i] for ep in episodes], [t.start for t in transitions]))
+        actor_losses = actor_step(self.actors, [self.optimizers[f"actor_{i}"] for i in range(self.spec.n_agents)],
+                                  obs, batches, advantages, epsilon, self.config)
+        return {"critic_loss": critic_loss, **{f"actor_loss_{i}": v for i, v in enumerate(actor_losses)}}
 

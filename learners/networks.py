@@ -111,3 +111,74 @@ class FeedForwardNet(nn.Module):
         for layer in (self.fc1, self.fc2, self.middle, self.fc3):
             x = F.leaky_relu(layer(x))
         return self.out(x)
+
+
+class NetGroup:
+    """Several networks of one layout run as one: stacked layers (batched matmuls) and one block-diagonal GRU.
+
+    The actor-critic learners keep one network per agent, each with its own
+    optimizer; on CPU their small forwards and backwards cost mostly per-call
+    and per-time-step overhead, so running the agents' networks together is
+    several times faster.  The result equals running each network on its own
+    input (inputs and outputs of different widths are zero-padded; padded
+    time steps at a row's end do not affect earlier ones), and gradients reach
+    each network's own parameters.
+    """
+
+    def __init__(self, nets: Sequence[nn.Module]) -> None:
+        self.nets = list(nets)
+        kinds = {type(n) for n in self.nets}
+        if len(kinds) != 1:
+            raise ValueError(f"a NetGroup needs networks of one kind, got {sorted(k.__name__ for k in kinds)}")
+
+    def __call__(self, inputs: Sequence[torch.Tensor]) -> list[torch.Tensor]:
+        """``inputs[g]`` (batch, length_g, n_in_g) → ``outputs[g]`` (batch, length_g, n_out_g)."""
+        if len(self.nets) == 1:
+            return [self.nets[0](inputs[0])]
+        lengths = [x.shape[1] for x in inputs]
+        x = torch.stack([_pad_to(x, max(lengths), max(n.n_in for n in self.nets)) for x in inputs])  # (G, B, L, F)
+        if isinstance(self.nets[0], RecurrentNet):
+            x = F.leaky_relu(_grouped_linear(x, [n.fc1 for n in self.nets]))
+            x = F.leaky_relu(_grouped_linear(x, [n.fc2 for n in self.nets]))
+            x = _grouped_gru(x, [n.gru for n in self.nets])
+            x = F.leaky_relu(_grouped_linear(x, [n.fc3 for n in self.nets]))
+        else:
+            for name in ("fc1", "fc2", "middle", "fc3"):
+                x = F.leaky_relu(_grouped_linear(x, [getattr(n, name) for n in self.nets]))
+        x = _grouped_linear(x, [n.out for n in self.nets])
+        return [x[g, :, :length, :net.n_out] for g, (net, length) in enumerate(zip(self.nets, lengths))]
+
+
+def _pad_to(x: torch.Tensor, length: int, width: int) -> torch.Tensor:
+    return F.pad(x, (0, width - x.shape[-1], 0, length - x.shape[1]))
+
+
+def _grouped_linear(x: torch.Tensor, layers: Sequence[nn.Linear]) -> torch.Tensor:
+    """(G, B, L, n_in) through layer g for group g; narrower layers are zero-padded to the widest."""
+    n_in, n_out = max(l.in_features for l in layers), max(l.out_features for l in layers)
+    weight = torch.stack([F.pad(l.weight, (0, n_in - l.in_features, 0, n_out - l.out_features)) for l in layers])
+    bias = torch.stack([F.pad(l.bias, (0, n_out - l.out_features)) for l in layers])
+    G, B, L, _ = x.shape
+    y = torch.baddbmm(bias.unsqueeze(1), x[..., :n_in].reshape(G, B * L, n_in), weight.transpose(1, 2))
+    return y.view(G, B, L, n_out)
+
+
+def _grouped_gru(x: torch.Tensor, grus: Sequence[nn.GRU]) -> torch.Tensor:
+    """(G, B, L, n_in) through GRU g for group g, as one GRU with block-diagonal weights (from zero memory)."""
+    G, B, L, n_in = x.shape
+    H = grus[0].hidden_size
+    if any(g.hidden_size != H or g.input_size != n_in for g in grus):
+        raise ValueError("grouped GRUs need equal input and hidden sizes")
+
+    def gates(weights: list[torch.Tensor]) -> torch.Tensor:   # rows r, z, n of every group, block-diagonal
+        return torch.cat([torch.block_diag(*[w[k * H:(k + 1) * H] for w in weights]) for k in range(3)])
+
+    def gate_biases(biases: list[torch.Tensor]) -> torch.Tensor:
+        return torch.cat([torch.cat([b[k * H:(k + 1) * H] for b in biases]) for k in range(3)])
+
+    params = [gates([g.weight_ih_l0 for g in grus]), gates([g.weight_hh_l0 for g in grus]),
+              gate_biases([g.bias_ih_l0 for g in grus]), gate_biases([g.bias_hh_l0 for g in grus])]
+    flat = x.permute(1, 2, 0, 3).reshape(B, L, G * n_in)
+    memory = torch.zeros(1, B, G * H, dtype=x.dtype)
+    out, _ = torch.gru(flat, memory, params, True, 1, 0.0, grus[0].training, False, True)
+    return out.view(B, L, G, H).permute(2, 0, 1, 3)

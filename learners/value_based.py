@@ -179,6 +179,7 @@ class ValueBasedLearner:
 
     def _q_net(self, name: str, net: nn.Module, target: nn.Module) -> nn.Module:
         hard_update(target, net)
+        target.requires_grad_(False)   # bootstrap values only: no autograd graph on target forwards
         self.modules[name], self.modules[f"{name}_target"] = net, target
         self.optimizers[name] = torch.optim.Adam(net.parameters(), lr=self.config.lr)
         self.targets.append((target, net))
