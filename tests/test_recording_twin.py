@@ -141,3 +141,55 @@ def test_rollout_records_and_films_a_twin_episode(tmp_path, capsys):
 def test_video_of_an_abstract_scenario_is_a_clear_error(tmp_path, capsys):
     assert main(["rollout", "box-pushing", "--episodes", "1", "--video", str(tmp_path / "v.mp4")]) == 2
     assert "physics twin" in capsys.readouterr().err
+
+
+SHAPES = """
+<mujoco>
+  <asset><mesh name="tetra" vertex="0 0 0  0.1 0 0  0 0.1 0  0 0 0.1"/></asset>
+  <worldbody>
+    <geom name="floor" type="plane" size="0 0 0.1"/>
+    <geom name="post" type="box" size="0.5 0.5 0.5" pos="2 1 0.5"/>
+    <body name="thing" pos="0 0 1">
+      <freejoint/>
+      <geom type="box" size="0.1 0.2 0.3"/>
+      <geom type="sphere" size="0.05" pos="0.3 0 0"/>
+      <geom type="ellipsoid" size="0.1 0.05 0.02" pos="-0.3 0 0"/>
+      <geom type="capsule" size="0.04 0.2" pos="0 0.3 0" euler="90 0 0"/>
+      <geom type="cylinder" size="0.03 0.1" pos="0 -0.3 0"/>
+      <geom type="mesh" mesh="tetra" pos="0 0 0.4"/>
+      <geom type="box" size="0.1 0.1 0.1" group="3"/>
+    </body>
+  </worldbody>
+</mujoco>
+"""
+
+
+def test_every_geom_type_becomes_a_rerun_shape(tmp_path):
+    import mujoco
+    import rerun as rr
+
+    from twin.viz.scene3d import ModelScene
+
+    model = mujoco.MjModel.from_xml_string(SHAPES)
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    path = tmp_path / "shapes.rrd"
+    stream = rr.RecordingStream("shapes", recording_id="shapes")
+    stream.save(str(path))
+    ModelScene(model, data).log_geometry(stream)
+    stream.flush()
+    stream.disconnect()
+    rows = {p: r[0] for p, r in entity_rows(path).items()}
+    thing = "world/bodies/thing"
+    assert rows[f"{thing}/boxes"]["Boxes3D:half_sizes"] == [pytest.approx([0.1, 0.2, 0.3])]  # group 3 not drawn
+    assert rows[f"{thing}/ellipsoids"]["Ellipsoids3D:half_sizes"] == [pytest.approx([0.05] * 3),
+                                                                      pytest.approx([0.1, 0.05, 0.02])]
+    capsule = rows[f"{thing}/capsules"]
+    assert capsule["Capsules3D:lengths"] == [pytest.approx(0.4)]
+    # rerun's capsule starts at its base: the geom's centre minus half its length along its (rotated) axis
+    assert capsule["Capsules3D:translations"] == [pytest.approx([0, 0.3 + 0.2, 0], abs=1e-6)]
+    assert rows[f"{thing}/cylinders"]["Cylinders3D:lengths"] == [pytest.approx(0.2)]
+    mesh = next(r for p, r in rows.items() if p.startswith(f"{thing}/mesh_"))
+    assert len(mesh["Mesh3D:vertex_positions"]) == 4 and len(mesh["Mesh3D:triangle_indices"]) == 4
+    floor = rows["world/bodies/world/planes"]["Boxes3D:half_sizes"][0]
+    assert floor[:2] == pytest.approx([3.0, 2.0])  # the post's far corner (2.5, 1.5) plus the margin

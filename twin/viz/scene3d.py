@@ -30,6 +30,7 @@ import rerun as rr
 
 from controllers.protocol import Status
 from twin.viz.common import agent_color
+from twin.viz.video import world_bounds
 
 VISIBLE_GROUPS = 3  # MuJoCo's viewer shows geom groups 0, 1 and 2 by default
 DEFAULT_RGBA = (0.5, 0.5, 0.5, 1.0)  # a geom with this rgba and a material takes the material's colour
@@ -152,13 +153,9 @@ class ModelScene:
         hx, hy = float(m.geom_size[g][0]), float(m.geom_size[g][1])
         if hx > 0 and hy > 0:
             return [hx, hy, 0.001]
-        others = [k for k in range(m.ngeom) if m.geom_bodyid[k] == 0 and m.geom_type[k] != G.mjGEOM_PLANE]
-        if not others:
-            return [m.stat.extent, m.stat.extent, 0.001]
-        low = np.min([m.geom_pos[k][:2] - m.geom_rbound[k] for k in others], axis=0)
-        high = np.max([m.geom_pos[k][:2] + m.geom_rbound[k] for k in others], axis=0)
+        low, high = world_bounds(m)
         centre = m.geom_pos[g][:2]
-        reach = np.maximum(np.abs(low - centre), np.abs(high - centre)) + PLANE_MARGIN
+        reach = np.maximum(np.abs(low[:2] - centre), np.abs(high[:2] - centre)) + PLANE_MARGIN
         return [float(reach[0]), float(reach[1]), 0.001]
 
     def _mesh(self, g: int) -> rr.Mesh3D:
