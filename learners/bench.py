@@ -19,7 +19,6 @@ import json
 import math
 import multiprocessing
 import os
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 from statistics import mean, stdev
@@ -141,6 +140,19 @@ def execute(run: Run, out: Path, progress: bool = False) -> RunRecord:
     return record
 
 
+def _execute_guarded(run: Run, out: Path, progress: bool = False) -> tuple[Run, str | None]:
+    """Run ``execute``; a failure is reported, not raised, so one broken run costs the others nothing."""
+    try:
+        execute(run, out, progress)
+        return run, None
+    except Exception as exc:
+        return run, f"{type(exc).__name__}: {exc}"
+
+
+def _execute_in_worker(task: tuple[Run, Path]) -> tuple[Run, str | None]:
+    return _execute_guarded(*task)
+
+
 def random_baseline(run: Run, episodes: int = RANDOM_EPISODES) -> Baseline:
     from twin.policies import RandomPolicy
     from twin.rollout import run_episode
@@ -176,9 +188,9 @@ def run_bench(suite: Suite, out: Path | str, seeds: int | None = None, jobs: int
     bar = tqdm(total=len(runs), initial=len(runs) - len(pending), unit="run", desc=f"bench {suite.name}",
                disable=not progress, dynamic_ncols=True)
 
-    def done(run: Run, error: BaseException | None) -> None:
+    def done(run: Run, error: str | None) -> None:
         if error is not None:
-            failures.append((run, f"{type(error).__name__}: {error}"))
+            failures.append((run, error))
             tqdm.write(f"twin bench: run {run.scenario}/{run.learner}/seed{run.seed} failed: {error}")
         bar.update(1)
         write_tables(suite, runs, out, baselines)
@@ -187,19 +199,18 @@ def run_bench(suite: Suite, out: Path | str, seeds: int | None = None, jobs: int
         if jobs == 1:
             for run in pending:
                 bar.set_postfix_str(f"{run.scenario}/{run.learner}/seed{run.seed}")
-                try:
-                    execute(run, out, progress=progress)
-                    done(run, None)
-                except Exception as exc:  # one broken run must not cost the others their results
-                    done(run, exc)
+                done(*_execute_guarded(run, out, progress))
         elif pending:
-            pool = ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn"))
+            pool = multiprocessing.get_context("spawn").Pool(jobs)
             try:
-                futures = {pool.submit(execute, run, out): run for run in pending}
-                for future in as_completed(futures):
-                    done(futures[future], future.exception())
-            finally:  # on an interrupt, start no further run
-                pool.shutdown(wait=True, cancel_futures=True)
+                for outcome in pool.imap_unordered(_execute_in_worker, [(run, out) for run in pending]):
+                    done(*outcome)
+                pool.close()
+            except BaseException:  # an interrupt stops the runs in flight (their checkpoints stay)
+                pool.terminate()
+                raise
+            finally:
+                pool.join()
     finally:
         bar.close()
     markdown = write_tables(suite, runs, out, baselines)

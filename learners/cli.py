@@ -177,6 +177,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
         result = run_bench(suite, out, args.seeds, args.jobs, args.episodes, progress=not args.no_progress)
     except (SuiteError, BenchError) as exc:
         return _fail(exc)
+    except KeyboardInterrupt:
+        print(f"\ntwin bench: interrupted; finished runs are kept in {out} (the same command continues)",
+              file=sys.stderr)
+        return 130
     print(result.markdown)
     print(f"\n{result.runs} runs: {result.trained} trained, {result.skipped} already finished, "
           f"{len(result.failures)} failed; {time.perf_counter() - start:.0f} s")
