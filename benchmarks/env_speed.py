@@ -14,6 +14,7 @@ Overcooked and Capture Target) are printed next to each figure.
 from __future__ import annotations
 
 import argparse
+import os
 import platform
 import random
 import time
@@ -102,7 +103,7 @@ def main() -> None:
                         help="also time twin.make_vector with B environments (0: skip)")
     args = parser.parse_args()
     print(f"# env_speed on {platform.processor() or platform.machine()}, python {platform.python_version()}, "
-          f"{args.seconds:.0f} s per row, one process\n")
+          f"{args.seconds:.0f} s per row, one process, load average {os.getloadavg()[0]:.1f} at the start\n")
     header = "| scenario | options | ticks/s | decisions/s | target ticks/s | met |"
     if args.vector:
         header += f" vector B={args.vector} ticks/s | vector decisions/s | vector met |"
