@@ -164,16 +164,23 @@ def register_bench(sub) -> None:
     p.set_defaults(func=cmd_bench)
 
 
+def _interrupt(signum, frame) -> None:
+    raise KeyboardInterrupt
+
+
 def cmd_bench(args: argparse.Namespace) -> int:
+    import signal
     import time
 
     from learners.bench import BenchError, run_bench
     from learners.suite import SuiteError, load_suite
 
     start = time.perf_counter()
+    out = args.out
+    previous = signal.signal(signal.SIGTERM, _interrupt)  # a terminated bench also stops its worker processes
     try:
         suite = load_suite(args.suite)
-        out = args.out or Path("runs") / "bench" / suite.name
+        out = out or Path("runs") / "bench" / suite.name
         result = run_bench(suite, out, args.seeds, args.jobs, args.episodes, progress=not args.no_progress)
     except (SuiteError, BenchError) as exc:
         return _fail(exc)
@@ -181,6 +188,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
         print(f"\ntwin bench: interrupted; finished runs are kept in {out} (the same command continues)",
               file=sys.stderr)
         return 130
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     print(result.markdown)
     print(f"\n{result.runs} runs: {result.trained} trained, {result.skipped} already finished, "
           f"{len(result.failures)} failed; {time.perf_counter() - start:.0f} s")
