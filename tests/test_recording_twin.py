@@ -13,7 +13,7 @@ from twin.viz.scene3d import body_path
 from twin.viz.video import NoGLBackend, VideoWriter, gl_context
 
 TICKS = 3
-POSES_EVERY = 2
+POSES_EVERY = 3  # does not divide a tick's 22 control periods
 
 
 def run(env, seed=0):
@@ -36,9 +36,8 @@ def recorded(tmp_path_factory):
 
     def snapshot():  # the control period's count is the drawer's: both start with the recording
         periods[0] += 1
-        if periods[0] % 7 == 0:
-            d = env.domain.arena.data
-            snapshots.append((periods[0], d.xpos.copy(), d.xquat.copy()))
+        d = env.domain.arena.data
+        snapshots.append((periods[0], d.xpos.copy(), d.xquat.copy()))
 
     env.domain.control_listeners.append(snapshot)
     last = run(env)
@@ -54,8 +53,9 @@ def latest(rows, control_tick):
 def test_body_poses_read_back_equal_mjdata(recorded):
     env, _, drawer, snapshots, rows = recorded
     model = env.domain.arena.model
-    frames = [s for s in snapshots if s[0] % POSES_EVERY == 0]
-    assert len(frames) >= 4
+    logged = {r["control_tick"] for b in drawer.scene.moving for r in rows[body_path(model, b).lstrip("/")]}
+    frames = [s for s in snapshots if s[0] in logged]  # every POSES_EVERY periods, and at each tick's end
+    assert len(frames) >= 20 and all(k in logged for k in range(0, 22, POSES_EVERY))
     for control_tick, xpos, xquat in frames:
         for b in drawer.scene.moving:
             row = latest(rows[body_path(model, b).lstrip("/")], control_tick)
@@ -93,6 +93,8 @@ def test_expected_entities_and_one_frame_per_tick(recorded):
                  "world/events", *(f"timeline/{a}" for a in env.possible_agents)]:
         assert path in rows, f"{path} missing from {sorted(p for p in rows if not p.startswith('world/bodies'))}"
     assert len(rows["team/reward"]) == TICKS
+    tick_control = env.domain.team.tick_control
+    assert [r["control_tick"] for r in rows["team/reward"]] == [tick_control * (k + 1) for k in range(TICKS)]
     assert rows["team/return"][-1]["Scalars:scalars"] == [pytest.approx(env.engine.episode_return)]
     assert drawer.control_tick == TICKS * env.domain.team.tick_control
     plan = rows["world/plans/turtlebot_0"][0]["LineStrips3D:strips"][0]

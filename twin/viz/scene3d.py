@@ -290,7 +290,10 @@ class TwinDrawer:
         """Called by the domain after every control period."""
         self.control_tick += 1
         self._since_poses += 1
-        if self._since_poses < self.control_every or self.stream is None:
+        if self.stream is None:
+            return
+        self.stream.set_time("control_tick", sequence=self.control_tick)  # for the rows the tick's end logs
+        if self._since_poses < self.control_every:
             return
         self._since_poses = 0
         times = self._times(True)
