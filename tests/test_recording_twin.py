@@ -195,3 +195,12 @@ def test_every_geom_type_becomes_a_rerun_shape(tmp_path):
     assert len(mesh["Mesh3D:vertex_positions"]) == 4 and len(mesh["Mesh3D:triangle_indices"]) == 4
     floor = rows["world/bodies/world/planes"]["Boxes3D:half_sizes"][0]
     assert floor[:2] == pytest.approx([3.0, 2.0])  # the post's far corner (2.5, 1.5) plus the margin
+
+
+def test_no_working_gl_backend_is_a_clear_error(monkeypatch):
+    from twin.viz import video
+
+    monkeypatch.setattr(video, "BACKENDS", ("no_such_backend",))
+    monkeypatch.delenv("MUJOCO_GL", raising=False)
+    with pytest.raises(NoGLBackend, match="no_such_backend: .*Install Mesa's EGL"):
+        gl_context(16, 16)
