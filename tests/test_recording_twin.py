@@ -42,6 +42,7 @@ def recorded(tmp_path_factory):
     env.domain.control_listeners.append(snapshot)
     last = run(env)
     recorder.close()
+    env.domain.control_listeners.remove(snapshot)
     return env, last, recorder.drawer, snapshots, entity_rows(path)
 
 
@@ -204,3 +205,12 @@ def test_no_working_gl_backend_is_a_clear_error(monkeypatch):
     monkeypatch.delenv("MUJOCO_GL", raising=False)
     with pytest.raises(NoGLBackend, match="no_such_backend: .*Install Mesa's EGL"):
         gl_context(16, 16)
+
+
+def test_recording_does_not_change_the_twin_episode(recorded):
+    env, last, _, _, _ = recorded
+    qpos, ret = env.domain.arena.data.qpos.copy(), env.engine.episode_return
+    assert not env.engine.observers and not env.domain.control_listeners
+    replay = run(env)  # same seed, same environment, nothing attached
+    assert replay.t == last.t and env.engine.episode_return == ret
+    assert np.array_equal(env.domain.arena.data.qpos, qpos)
