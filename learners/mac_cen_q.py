@@ -58,7 +58,7 @@ class MacCenQ(ValueBasedLearner):
     def train_step(self, beta: float) -> dict[str, float]:
         episodes, windows = self.sample()
         h, batch, allowed, _ = centralized_batch(episodes, windows, self.spec, self.config.conditional)
-        q_target_next = self.modules["q_target"](h)[:, 1:].detach()
+        q_target_next = self.modules["q_target"](h)[:, 1:]
         return {"q_loss": self._optimize("q", double_q_loss(self.q_net(h), q_target_next, batch, allowed, beta))}
 
 

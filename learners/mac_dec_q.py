@@ -19,7 +19,7 @@ from learners.actor_critic import TransitionBatch
 from learners.actors import DecentralizedController, greedy_head
 from learners.base import EnvSpec
 from learners.buffers import mac_certs, pad
-from learners.networks import RecurrentNet
+from learners.networks import NetGroup, RecurrentNet
 from learners.value_based import QConfig, ValueBasedLearner, double_q_loss, within
 
 
@@ -39,14 +39,16 @@ class MacDecQ(ValueBasedLearner):
 
     def train_step(self, beta: float) -> dict[str, float]:
         episodes, windows = self.sample()
-        stats = {}
-        for i, q_net in enumerate(self.q_nets):
+        histories, batches = [], []
+        for i in range(self.spec.n_agents):
             # agent i's Mac-CERTs inside each sampled window; its history starts at the window
             transitions = [within(mac_certs(ep, i), w, ep) for ep, w in zip(episodes, windows)]
-            batch = TransitionBatch.of(transitions, self.spec.gamma)
+            batches.append(TransitionBatch.of(transitions, self.spec.gamma))
             points = [np.append(t.start, t.end[-1:]) for t in transitions]
-            h = pad([ep.obs[i][p] for ep, p in zip(episodes, points)])
-            q_target_next = self.modules[f"q_{i}_target"](h)[:, 1:].detach()
-            loss = double_q_loss(q_net(h), q_target_next, batch, None, beta)
-            stats[f"q_loss_{i}"] = self._optimize(f"q_{i}", loss)
-        return stats
+            histories.append(pad([ep.obs[i][p] for ep, p in zip(episodes, points)]))
+        # the agents' networks run together (NetGroup); each learns from its own loss
+        names = [f"q_{i}" for i in range(self.spec.n_agents)]
+        q_target = NetGroup([self.modules[f"{name}_target"] for name in names])(histories)
+        losses = [double_q_loss(q, q_next[:, 1:], batch, None, beta)
+                  for q, q_next, batch in zip(NetGroup(self.q_nets)(histories), q_target, batches)]
+        return {f"q_loss_{i}": v for i, v in enumerate(self._optimize_each(names, losses))}

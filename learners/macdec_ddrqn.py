@@ -27,7 +27,7 @@ from learners.actors import CentralizedController, DecentralizedController, cond
 from learners.base import EnvSpec
 from learners.buffers import Episode, Transitions, mac_certs, pad
 from learners.mac_cen_q import centralized_batch
-from learners.networks import RecurrentNet
+from learners.networks import NetGroup, RecurrentNet
 from learners.value_based import QConfig, ValueBasedLearner, Window, double_q_loss, within
 
 
@@ -79,7 +79,7 @@ class MacDecDDRQN(ValueBasedLearner):
     def train_centralized(self, episodes: list[Episode], windows: list[Window]) -> dict[str, float]:
         """The Mac-Cen-Q step (no hysteresis on the centralized Q)."""
         h, batch, allowed, _ = centralized_batch(episodes, windows, self.spec, self.config.conditional)
-        q_target_next = self.modules["cen_q_target"](h)[:, 1:].detach()
+        q_target_next = self.modules["cen_q_target"](h)[:, 1:]
         return {"cen_q_loss": self._optimize("cen_q", double_q_loss(self.cen_q(h), q_target_next, batch, allowed, 1.0))}
 
     def train_decentralized(self, episodes: list[Episode], windows: list[Window], beta: float) -> dict[str, float]:
@@ -89,17 +89,20 @@ class MacDecDDRQN(ValueBasedLearner):
         first = [int(t.start[0]) if len(t) else 0 for t in joint]
         with torch.no_grad():
             cen_q = self.cen_q(h_joint)
-        stats = {}
-        for i, q_net in enumerate(self.dec_q):
+        histories, batches, next_actions = [], [], []
+        for i in range(self.spec.n_agents):
             transitions = [within(mac_certs(ep, i), w, ep) for ep, w in zip(episodes, windows)]
-            batch = TransitionBatch.of(transitions, self.spec.gamma)
-            next_action = self._centralized_choice(cen_q, episodes, first, transitions, i)
+            batches.append(TransitionBatch.of(transitions, self.spec.gamma))
+            next_actions.append(self._centralized_choice(cen_q, episodes, first, transitions, i))
             points = [np.append(t.start, t.end[-1:]) for t in transitions]
-            h = pad([ep.obs[i][p] for ep, p in zip(episodes, points)])
-            q_target_next = self.modules[f"q_{i}_target"](h)[:, 1:].detach()
-            loss = double_q_loss(q_net(h), q_target_next, batch, None, beta, next_action)
-            stats[f"q_loss_{i}"] = self._optimize(f"q_{i}", loss)
-        return stats
+            histories.append(pad([ep.obs[i][p] for ep, p in zip(episodes, points)]))
+        # the agents' networks run together (NetGroup); each learns from its own loss
+        names = [f"q_{i}" for i in range(self.spec.n_agents)]
+        q_target = NetGroup([self.modules[f"{name}_target"] for name in names])(histories)
+        losses = [double_q_loss(q, q_next[:, 1:], batch, None, beta, next_action)
+                  for q, q_next, batch, next_action in zip(NetGroup(self.dec_q)(histories), q_target, batches,
+                                                           next_actions)]
+        return {f"q_loss_{i}": v for i, v in enumerate(self._optimize_each(names, losses))}
 
     def _centralized_choice(self, cen_q: torch.Tensor, episodes: list[Episode], first: list[int],
                             transitions: list[Transitions], agent: int) -> torch.Tensor:

@@ -186,13 +186,18 @@ class ValueBasedLearner:
         return net
 
     def _optimize(self, name: str, loss: torch.Tensor) -> float:
-        optimizer = self.optimizers[name]
-        optimizer.zero_grad()
-        loss.backward()
-        if self.config.grad_clip_norm > 0:
-            nn.utils.clip_grad_norm_(self.modules[name].parameters(), self.config.grad_clip_norm)
-        optimizer.step()
-        return loss.item()
+        return self._optimize_each([name], [loss])[0]
+
+    def _optimize_each(self, names: list[str], losses: list[torch.Tensor]) -> list[float]:
+        """One step of each named network on its own loss (one backward through the sum: the losses are independent)."""
+        for name in names:
+            self.optimizers[name].zero_grad()
+        torch.stack(losses).sum().backward()
+        for name in names:
+            if self.config.grad_clip_norm > 0:
+                nn.utils.clip_grad_norm_(self.modules[name].parameters(), self.config.grad_clip_norm)
+            self.optimizers[name].step()
+        return [loss.item() for loss in losses]
 
     def sample(self, replay: str = "main") -> tuple[list[Episode], list[Window]]:
         """A mini-batch of episodes from a replay, each with the window it is trained on."""
