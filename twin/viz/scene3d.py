@@ -4,9 +4,9 @@
 poses: every visible geom (groups 0–2) of a body becomes part of a static
 shape batch under ``world/bodies/<body>`` (boxes, spheres and ellipsoids,
 capsules, cylinders, planes as thin boxes, meshes), logged once; per frame one
-``Transform3D`` per body that moved since the last frame (the world pose from
-``mjData.xpos``/``xquat``), so resting tools and the fixed furniture cost
-nothing.  Bodies welded to the world get their pose once, statically.
+``Transform3D`` per body whose pose (as rerun stores it, float32) changed
+since it was last logged (the world pose from ``mjData.xpos``/``xquat``), so
+resting tools and the fixed furniture cost nothing.  Bodies welded to the world get their pose once, statically.
 
 :class:`TwinDrawer` is the drawer an :class:`~twin.viz.recorder.EpisodeRecorder`
 uses for a physics-twin domain (one with ``arena``, ``team`` and
@@ -174,20 +174,25 @@ class ModelScene:
         return rr.Transform3D(translation=d.xpos[b], quaternion=rr.Quaternion(xyzw=_xyzw(d.xquat[b])))
 
     def capture(self, times: dict[str, int], everything: bool = False) -> None:
-        """Keep the world pose of every moving body that moved since the last capture (all with ``everything``).
+        """Keep the world pose of every moving body whose stored pose changed (all with ``everything``).
 
-        ``times`` are the frame's timeline values.  Frames are sent by :meth:`flush`, one batch per body:
-        a rerun call and a chunk cost far more than a row, so poses go out a few hundred frames at a time.
+        rerun stores poses as float32, so a body counts as moved when its float32 pose differs from the
+        last one kept: physics noise far below that resolution (the standing Fetch's base) costs no rows,
+        and what is stored is exactly what a row per frame would have stored.  ``times`` are the frame's
+        timeline values.  Frames are sent by :meth:`flush`, one batch per body: a rerun call and a chunk
+        cost far more than a row, so poses go out a few hundred frames at a time.
         """
         d = self.data
-        pos, quat = d.xpos[self.moving], d.xquat[self.moving]
+        pos = d.xpos[self.moving].astype(np.float32)
+        quat = d.xquat[self.moving].astype(np.float32)
         if everything or self._last_pos is None:
             changed = np.ones(len(self.moving), dtype=bool)
+            self._last_pos, self._last_quat = pos.copy(), quat.copy()  # the frame keeps its own arrays
         else:
             changed = np.any(pos != self._last_pos, axis=1) | np.any(quat != self._last_quat, axis=1)
-        self._last_pos, self._last_quat = pos.copy(), quat.copy()
+            self._last_pos[changed], self._last_quat[changed] = pos[changed], quat[changed]
         if changed.any():
-            self._frames.append((dict(times), self._last_pos, self._last_quat, changed))
+            self._frames.append((dict(times), pos, quat, changed))
 
     @property
     def pending(self) -> int:
