@@ -201,7 +201,7 @@ def run_bench(suite: Suite, out: Path | str, seeds: int | None = None, jobs: int
                 bar.set_postfix_str(f"{run.scenario}/{run.learner}/seed{run.seed}")
                 done(*_execute_guarded(run, out, progress))
         elif pending:
-            pool = multiprocessing.get_context("spawn").Pool(jobs)
+            pool = multiprocessing.get_context("spawn").Pool(min(jobs, len(pending)))
             try:
                 for outcome in pool.imap_unordered(_execute_in_worker, [(run, out) for run in pending]):
                     done(*outcome)
