@@ -13,6 +13,7 @@ import pytest
 from numba import njit
 
 import twin
+from twin import registry
 from twin.core import ActionError
 from twin.kernels import python_random as pyrandom
 from twin.kernels.rounding import python_round
@@ -82,6 +83,25 @@ def test_vector_steps_exactly_like_python_envs(case):
             else:
                 decisions[b] = env.step_decision(actions[b].tolist())
             assert_same(decisions[b], batch, b, env.engine, f"env {b} step {k}")
+
+
+@pytest.mark.parametrize(
+    "case",
+    [("box-pushing", {}), ("box-pushing", {"grid": 8, "primitive": True}), ("warehouse-a", {}), ("warehouse-e", {})],
+    ids=["box-pushing", "box-pushing-grid=8-primitive", "warehouse-a", "warehouse-e"],
+)
+def test_scripted_team_episode_is_the_same(case):
+    """The scripted policies reach what random play rarely does: joint pushes, passes, deliveries."""
+    scenario_id, options = case
+    env = twin.make(scenario_id, **options)
+    policy = registry.entry(scenario_id).module.scripted_policy(env.domain)
+    vec = twin.make_vector(scenario_id, num_envs=1, **options)
+    decision, batch = env.reset_decision(0), vec.reset(seeds=0)
+    while not decision.done:
+        actions = policy.act(decision)
+        decision, batch = env.step_decision(actions), vec.step_decision(np.array([actions]))
+        assert_same(decision, batch, 0, env.engine, f"t={decision.t}")
+    assert env.domain.succeeded() and batch.terminated[0]
 
 
 def test_finished_envs_idle_without_auto_reset():
