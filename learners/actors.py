@@ -23,7 +23,7 @@ from typing import Callable, Protocol, Sequence
 import numpy as np
 
 from learners.exploration import epsilon_greedy_probs, epsilon_soft_probs, sample
-from learners.networks import RecurrentNet
+from learners.networks import RecurrentNet, StackedStep
 from twin.core import Decision
 
 MODES = ("explore", "sample", "greedy")
@@ -68,31 +68,36 @@ class DecentralizedController:
 
     ``initial_memory`` (called when a round of episodes starts) also takes a
     numpy snapshot of the networks, so acting always uses the latest weights.
+    The agents' networks step together (:class:`StackedStep`) over every
+    slot of the round; only ready agents' memories advance and only they choose.
     """
 
     def __init__(self, nets: Sequence[RecurrentNet], head: PolicyHead) -> None:
         self.nets = list(nets)
         self.head = head
+        widest = max(net.n_out for net in self.nets)
+        self.valid = np.arange(widest)[None, :] < np.array([net.n_out for net in self.nets])[:, None]  # (G, widest)
 
     def initial_memory(self, slots: int) -> list[np.ndarray]:
-        self.steps = [net.snapshot() for net in self.nets]
-        return [net.initial_memory(slots) for net in self.nets]
+        self.step = StackedStep(self.nets)
+        return [np.zeros((len(self.nets), slots, self.step.memory_size), np.float32)]
 
     def reset(self, memory: list[np.ndarray], slot: int) -> None:
-        for m in memory:
-            m[slot] = 0.0
+        memory[0][:, slot] = 0.0
 
     def act(self, memory, slots, decisions, mode, epsilon, rng) -> np.ndarray:
         actions = _busy_actions(decisions)
-        slots = np.asarray(slots)
-        for i, step in enumerate(self.steps):
-            rows = [r for r, d in enumerate(decisions) if d.ready[i]]
-            if not rows:
-                continue
-            x = np.stack([decisions[r].obs[i] for r in rows])
-            index = slots[rows]
-            scores, memory[i][index] = step(x, memory[i][index])
-            actions[rows, i] = _choose(scores, self.head, mode, epsilon, None, rng)
+        index = np.asarray(slots)
+        ready = np.array([d.ready for d in decisions], dtype=bool).T          # (G, rows)
+        x = np.zeros((len(self.nets), len(decisions), self.step.n_in), np.float32)
+        for r, d in enumerate(decisions):
+            for g, o in enumerate(d.obs):
+                x[g, r, :len(o)] = o
+        scores, new_memory = self.step(x, memory[0][:, index])
+        agent, row = np.nonzero(ready)                                      # agent-major, as drawn before
+        memory[0][agent, index[row]] = new_memory[agent, row]
+        allowed = None if self.valid.all() else self.valid[agent]
+        actions[row, agent] = _choose(scores[agent, row], self.head, mode, epsilon, allowed, rng)
         return actions
 
 

@@ -95,6 +95,53 @@ class RecurrentStep:
         return _leaky_relu(memory @ w3 + b3) @ w4 + b4, memory
 
 
+class StackedStep:
+    """:class:`RecurrentStep` of several networks of one layout at once: one batched matmul per layer.
+
+    Acting for several agents costs mostly numpy's per-call overhead, so the
+    agents' steps run stacked along a first axis (narrower inputs and outputs
+    zero-padded to the widest), which gives each network's own results.
+    """
+
+    def __init__(self, nets: Sequence[RecurrentNet]) -> None:
+        steps = [RecurrentStep(n) for n in nets]
+        if len({s.memory_size for s in steps}) != 1:
+            raise ValueError("stacked networks need one memory size")
+        self.memory_size = steps[0].memory_size
+        self.layers = [_stack_layer([s.layers[k] for s in steps]) for k in range(2)]
+        self.head = [_stack_layer([s.head[k] for s in steps]) for k in range(2)]
+        self.w_ih = np.stack([s.w_ih for s in steps])
+        self.w_hh = np.stack([s.w_hh for s in steps])
+        self.b_ih = np.stack([s.b_ih for s in steps])[:, None]
+        self.b_hh = np.stack([s.b_hh for s in steps])[:, None]
+        self.n_in = self.layers[0][0].shape[1]
+
+    def __call__(self, x: np.ndarray, memory: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``x`` (G, rows, widest input), ``memory`` (G, rows, H) → scores (G, rows, widest output), memory."""
+        for w, b in self.layers:
+            x = _leaky_relu(x @ w + b)
+        gi = x @ self.w_ih + self.b_ih
+        gh = memory @ self.w_hh + self.b_hh
+        H = self.memory_size
+        r = _sigmoid(gi[..., :H] + gh[..., :H])
+        z = _sigmoid(gi[..., H:2 * H] + gh[..., H:2 * H])
+        n = np.tanh(gi[..., 2 * H:] + r * gh[..., 2 * H:])
+        memory = (1.0 - z) * n + z * memory
+        (w3, b3), (w4, b4) = self.head
+        return _leaky_relu(memory @ w3 + b3) @ w4 + b4, memory
+
+
+def _stack_layer(layers: Sequence[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
+    """(in, out) weights and (out,) biases, zero-padded to the widest and stacked: (G, in, out), (G, 1, out)."""
+    n_in, n_out = max(w.shape[0] for w, _ in layers), max(w.shape[1] for w, _ in layers)
+    weights = np.zeros((len(layers), n_in, n_out), np.float32)
+    biases = np.zeros((len(layers), 1, n_out), np.float32)
+    for g, (w, b) in enumerate(layers):
+        weights[g, :w.shape[0], :w.shape[1]] = w
+        biases[g, 0, :b.shape[0]] = b
+    return weights, biases
+
+
 class FeedForwardNet(nn.Module):
     """FC–FC–FC–FC–FC: the recurrent layout with the GRU replaced by a fully connected layer."""
 
