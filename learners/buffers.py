@@ -24,7 +24,7 @@ serves all three; a learner gathers inputs at those indices.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Sequence
 
 import numpy as np
@@ -51,6 +51,8 @@ class Episode:
     truncated: bool
     gamma: float
     slot: int = 0                # the environment slot that ran it (which behaviour policy, for some learners)
+    # squeezed transitions, computed once: a replayed episode is squeezed every time it is sampled
+    squeezed: dict = field(default_factory=dict, repr=False, compare=False)
 
     @property
     def length(self) -> int:
@@ -129,6 +131,13 @@ class Transitions:
 
 def mac_certs(episode: Episode, agent: int) -> Transitions:
     """Agent ``agent``'s own macro-actions: from each of its decision points to its next one."""
+    key = ("mac_certs", agent)
+    if key not in episode.squeezed:
+        episode.squeezed[key] = _mac_certs(episode, agent)
+    return episode.squeezed[key]
+
+
+def _mac_certs(episode: Episode, agent: int) -> Transitions:
     points = np.flatnonzero(episode.ready[:, agent])
     start, end = points[:-1], points[1:]
     return Transitions(
@@ -144,6 +153,12 @@ def mac_certs(episode: Episode, agent: int) -> Transitions:
 
 def mac_jerts(episode: Episode) -> Transitions:
     """Joint macro-actions: every span between consecutive decision points (any agent ready)."""
+    if "mac_jerts" not in episode.squeezed:
+        episode.squeezed["mac_jerts"] = _mac_jerts(episode)
+    return episode.squeezed["mac_jerts"]
+
+
+def _mac_jerts(episode: Episode) -> Transitions:
     T = episode.length
     start = np.arange(T)
     return Transitions(
@@ -200,6 +215,8 @@ def episode_state(episode: Episode) -> dict:
     """An episode as tensors and plain values (what a checkpoint can hold and read back safely)."""
     out = {}
     for name, value in episode.__dict__.items():
+        if name == "squeezed":
+            continue
         if name == "obs":
             out[name] = [torch.from_numpy(o) for o in value]
         elif isinstance(value, np.ndarray):

@@ -116,6 +116,8 @@ def within(transitions: Transitions, window: Window, episode: Episode) -> Transi
 
     ``terminal`` only if the kept transitions reach the episode's end.
     """
+    if window.first_tick == 0 and window.last_tick == int(episode.tick[-1]) - 1 and len(transitions):
+        return transitions                # the whole episode: everything ends inside
     last_tick = episode.tick[transitions.end] - 1
     keep = (last_tick >= window.first_tick) & (last_tick <= window.last_tick)
     ends_episode = bool(keep.any()) and int(transitions.end[keep][-1]) == episode.length
