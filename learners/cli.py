@@ -64,9 +64,12 @@ def setup_from_args(args: argparse.Namespace):
 
 
 def cmd_train(args: argparse.Namespace) -> int:
+    import torch
+
     from learners.presets import PresetError
     from learners.runner import train
 
+    torch.set_num_threads(1)   # the networks are small: one thread is fastest and leaves the other cores alone
     try:
         setup = setup_from_args(args)
     except (PresetError, ValueError, registry.UnknownScenarioError) as exc:
