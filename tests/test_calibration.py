@@ -74,3 +74,10 @@ def test_a_bad_calibration_file_is_named(tmp_path):
         twin.make("warehouse-a", calibration=str(bad))
     with pytest.raises(ValueError, match="--trials must be at least 1"):
         calibrate("warehouse-a", 0)
+
+
+def test_the_vector_kernel_refuses_a_calibrated_warehouse(calibration_file):
+    from twin.registry import OptionError
+
+    with pytest.raises(OptionError, match="nominal durations only"):
+        twin.make_vector("warehouse-a", num_envs=2, calibration=str(calibration_file))

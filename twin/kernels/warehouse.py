@@ -21,6 +21,7 @@ from twin.domains.warehouse import NONE, Warehouse
 from twin.kernels import engine
 from twin.kernels.engine import Books, entry_point, helper
 from twin.kernels.rounding import python_round
+from twin.registry import OptionError
 
 
 class Params(NamedTuple):
@@ -76,6 +77,9 @@ class World(NamedTuple):
 
 def params_from(domain: Warehouse, horizon: int) -> Params:
     d = domain
+    if d.calibration is not None:
+        raise OptionError("the Warehouse kernel runs the nominal durations only; a warehouse with the "
+                          "'calibration' option runs with twin.make")
     return Params(
         n_tbs=d.n_tbs, n_humans=d.n_humans, n_types=d.n_types, staging_capacity=d.staging_capacity,
         per_type=d.per_type, speed=d.speed, go_tool_wait=d.go_tool_wait, go_tool=d.go_tool, go_tr=d.go_tr,
