@@ -7,8 +7,9 @@ and with an attached :class:`~twin.viz.recorder.EpisodeRecorder` — and reports
 the extra wall time per tick and the recording's size per episode.  Then the
 same for M episodes of the physics twin (``warehouse-a``, ``fidelity="physics"``)
 with body poses every K control periods (one row per K), and the cost of a
-video (:class:`~twin.viz.video.VideoWriter`, a frame every 4 control periods).
-Wall times; other work on the machine inflates them.
+video (:class:`~twin.viz.video.VideoWriter`, a frame every 4 control periods),
+in CPU time (the twin's episodes are long enough that other work on the
+machine makes wall-time differences meaningless); abstract rows are wall time.
 """
 
 from __future__ import annotations
@@ -35,38 +36,45 @@ def timed(env, episodes: int) -> tuple[float, int]:
     return time.perf_counter() - start, ticks
 
 
-def timed_with(env, episodes: int, writer, path: Path) -> tuple[float, float]:
-    """Wall time of the episodes with ``writer`` attached, and its file's size in kB."""
-    writer.attach()
-    elapsed, _ = timed(env, episodes)
-    writer.close()
-    return elapsed, path.stat().st_size / 1000
+def cpu_seconds() -> float:
+    """CPU time of this process (all threads: rerun's writer, Mesa's) and of its finished children (ffmpeg)."""
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system
+
+
+def twin_costs(env, episodes: int, writer=None) -> tuple[float, float, int]:
+    """Wall and CPU seconds of the episodes (after one warm-up episode), with ``writer`` attached and closed."""
+    run_episode(env, entry(env.scenario_id).module.scripted_policy(env.domain), seed=episodes + 1)
+    if writer is not None:
+        writer.attach()
+    wall, cpu = time.perf_counter(), cpu_seconds()
+    _, ticks = timed(env, episodes)
+    if writer is not None:
+        writer.close()
+    return time.perf_counter() - wall, cpu_seconds() - cpu, ticks
 
 
 def twin_rows(episodes: int, poses_every: list[int], video: bool, tmp: Path) -> None:
     from twin.viz.video import VideoWriter
 
-    plain, ticks = timed(twin.make(TWIN_SCENARIO, fidelity="physics"), episodes)
-    per_tick = ticks / episodes
-    print(f"\n{TWIN_SCENARIO} physics twin, {episodes} scripted episodes of {per_tick:.0f} ticks: "
-          f"plain {plain / ticks * 1e3:.1f} ms/tick")
-    print("| twin output | recorded ms/tick | overhead ms/tick | overhead % | kB/episode |")
-    print("|---|---|---|---|---|")
-    rows = []
-    for k in poses_every:
-        env = twin.make(TWIN_SCENARIO, fidelity="physics")
-        path = tmp / f"twin-{k}.rrd"
-        rows.append((f"recording, poses every {k} control period(s)", env, EpisodeRecorder(path, env, control_every=k),
-                     path))
+    _, plain, ticks = twin_costs(twin.make(TWIN_SCENARIO, fidelity="physics"), episodes)
+    print(f"\n{TWIN_SCENARIO} physics twin, {episodes} scripted episodes of {ticks / episodes:.0f} ticks "
+          f"(CPU time; wall time in the last column)")
+    print("| twin output | CPU ms/tick | CPU overhead ms/tick | overhead % | wall ms/tick | kB/episode |")
+    print("|---|---|---|---|---|---|")
+    print(f"| none | {plain / ticks * 1e3:.1f} | | | | |")
+    outputs = [(f"recording, poses every {k} control period(s)", f"twin-{k}.rrd",
+                lambda env, path, k=k: EpisodeRecorder(path, env, control_every=k)) for k in poses_every]
     if video:
+        outputs.append(("video 640x360 mp4, a frame every 4 control periods", "twin.mp4",
+                        lambda env, path: VideoWriter(path, env)))
+    for label, name, make_writer in outputs:
         env = twin.make(TWIN_SCENARIO, fidelity="physics")
-        path = tmp / "twin.mp4"
-        rows.append(("video 640x360 mp4, a frame every 4 control periods", env, VideoWriter(path, env), path))
-    for label, env, writer, path in rows:
-        elapsed, size = timed_with(env, episodes, writer, path)
-        extra = (elapsed - plain) / ticks
-        print(f"| {label} | {elapsed / ticks * 1e3:.1f} | {extra * 1e3:.1f} | {100 * (elapsed - plain) / plain:.0f} % | "
-              f"{size / episodes:.0f} |", flush=True)
+        path = tmp / name
+        wall, cpu, _ = twin_costs(env, episodes, make_writer(env, path))
+        print(f"| {label} | {cpu / ticks * 1e3:.1f} | {(cpu - plain) / ticks * 1e3:.1f} | "
+              f"{100 * (cpu - plain) / plain:.0f} % | {wall / ticks * 1e3:.1f} | "
+              f"{path.stat().st_size / 1000 / episodes:.0f} |", flush=True)
 
 
 def main() -> None:

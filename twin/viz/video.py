@@ -30,6 +30,7 @@ import numpy as np
 
 BACKENDS = ("egl", "osmesa")
 FORMATS = (".mp4", ".gif")
+FRAMING = 0.98  # camera distance over the one that just fits the walls (perspective leaves a margin anyway)
 
 
 class NoGLBackend(RuntimeError):
@@ -81,10 +82,12 @@ def overhead_camera(model: mujoco.MjModel, aspect: float, elevation: float = -62
     camera.elevation, camera.azimuth = elevation, azimuth
     half_fovy = math.radians(model.vis.global_.fovy) / 2
     tilt = math.radians(-elevation)
-    across = (high[0] - low[0]) if abs(math.sin(math.radians(azimuth))) > 0.5 else (high[1] - low[1])
-    along = (high[1] - low[1]) if across == high[0] - low[0] else (high[0] - low[0])
+    x_extent, y_extent = high[0] - low[0], high[1] - low[1]
+    looking_along_y = abs(math.sin(math.radians(azimuth))) > 0.5
+    across, along = (x_extent, y_extent) if looking_along_y else (y_extent, x_extent)
     seen_height = along * math.sin(tilt) + high[2] * math.cos(tilt)  # the arena's extent across the image rows
-    camera.distance = 0.98 * max(across / aspect, seen_height) / (2 * math.tan(half_fovy)) + along * math.cos(tilt) / 2
+    fit = max(across / aspect, seen_height) / (2 * math.tan(half_fovy))
+    camera.distance = FRAMING * fit + along * math.cos(tilt) / 2  # from the middle: the near half looms larger
     return camera
 
 
