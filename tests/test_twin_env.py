@@ -124,3 +124,8 @@ def test_the_same_seed_repeats_the_episode_in_one_env(twin_a):
     first = trajectory(3)
     trajectory(4)
     assert trajectory(3) == first
+
+
+def test_a_bad_timestep_option_is_named():
+    with pytest.raises(registry.OptionError, match="option 'timestep' must be in"):
+        twin.make("warehouse-a", fidelity="physics", timestep=-0.01)

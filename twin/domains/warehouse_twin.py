@@ -53,6 +53,7 @@ from twin import arena as arenas
 from twin.core import FAILED, RUNNING, SUCCEEDED, TIMED_OUT
 from twin.domains import warehouse
 from twin.domains.warehouse import Warehouse
+from twin.registry import OptionError
 from twin.scenario import Scenario
 
 VERSION = 1
@@ -239,4 +240,8 @@ def _near_bench(p, bench, reach: float = 0.6) -> bool:
 
 def build(scenario: Scenario, options: dict) -> WarehouseTwin:
     physics = {name: options[name] for name in ("timestep",) if name in options}
+    control_period = arenas.physics_config(scenario).control_period
+    if "timestep" in physics and not 0 < physics["timestep"] <= control_period:
+        raise OptionError(f"option 'timestep' must be in (0, {control_period}] s (the control period), "
+                          f"got {physics['timestep']}")
     return WarehouseTwin(scenario, mobile=options.get("mobile"), arm=options.get("arm"), **physics)
