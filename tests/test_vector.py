@@ -13,7 +13,7 @@ import pytest
 from numba import njit
 
 import twin
-from twin import registry
+from twin import kernels, registry
 from twin.core import ActionError
 from twin.kernels import python_random as pyrandom
 from twin.kernels.rounding import python_round
@@ -21,7 +21,7 @@ from twin.registry import OptionError, UnknownScenarioError
 
 from conftest import VARIANTS
 
-SUPPORTED_DOMAINS = ("box-pushing", "capture-target", "warehouse")
+SUPPORTED_DOMAINS = ("box-pushing", "capture-target", "overcooked", "warehouse")
 CASES = [(s, o) for s, o in VARIANTS if s.startswith(SUPPORTED_DOMAINS)] + [
     ("box-pushing", {"grid": 8, "rewards": "corl", "primitive": True}),
     ("box-pushing", {"grid": 6, "horizon": 15}),
@@ -87,11 +87,17 @@ def test_vector_steps_exactly_like_python_envs(case):
 
 @pytest.mark.parametrize(
     "case",
-    [("box-pushing", {}), ("box-pushing", {"grid": 8, "primitive": True}), ("warehouse-a", {}), ("warehouse-e", {})],
-    ids=["box-pushing", "box-pushing-grid=8-primitive", "warehouse-a", "warehouse-e"],
+    [
+        ("box-pushing", {}), ("box-pushing", {"grid": 8, "primitive": True}), ("warehouse-a", {}), ("warehouse-e", {}),
+        ("overcooked-a", {}), ("overcooked-b", {}), ("overcooked-b", {"primitive": True}),
+    ],
+    ids=[
+        "box-pushing", "box-pushing-grid=8-primitive", "warehouse-a", "warehouse-e", "overcooked-a", "overcooked-b",
+        "overcooked-b-primitive",
+    ],
 )
 def test_scripted_team_episode_is_the_same(case):
-    """The scripted policies reach what random play rarely does: joint pushes, passes, deliveries."""
+    """The scripted policies reach what random play rarely does: joint pushes, passes, deliveries, salads."""
     scenario_id, options = case
     env = twin.make(scenario_id, **options)
     policy = registry.entry(scenario_id).module.scripted_policy(env.domain)
@@ -158,7 +164,7 @@ def test_seeds_choose_the_random_streams():
     assert len({row.tobytes() for row in unseeded.state}) > 1
 
 
-def test_bad_input_names_the_problem():
+def test_bad_input_names_the_problem(monkeypatch):
     vec = twin.make_vector("warehouse-a", num_envs=2)
     vec.reset()
     with pytest.raises(ActionError, match=r"shape \(2, 3\)"):
@@ -175,7 +181,8 @@ def test_bad_input_names_the_problem():
         vec.reset(seeds=[1, 2, 3])
     with pytest.raises(ValueError, match=r"seeds must be ints with \|seed\| < 2\*\*64, got 1.5 for env 1"):
         vec.reset(seeds=[1, 1.5])
-    with pytest.raises(OptionError, match="'overcooked-a'.*no vector kernel.*box_pushing"):
+    monkeypatch.delitem(kernels.SUPPORTED, "overcooked")  # as for a new domain without a kernel yet
+    with pytest.raises(OptionError, match="'overcooked-a' \\(domain 'overcooked'\\) has no vector kernel; domains with one"):
         twin.make_vector("overcooked-a", num_envs=2)
     with pytest.raises(UnknownScenarioError, match="did you mean"):
         twin.make_vector("warehouse-z", num_envs=2)

@@ -20,7 +20,10 @@ from pathlib import Path
 from types import ModuleType
 
 # Python domain module name -> kernel module name (both under their packages).
-SUPPORTED = {"box_pushing": "box_pushing", "capture_target": "capture_target", "warehouse": "warehouse"}
+SUPPORTED = {
+    "box_pushing": "box_pushing", "capture_target": "capture_target", "overcooked": "overcooked",
+    "warehouse": "warehouse",
+}
 
 _HERE = Path(__file__).parent
 
@@ -41,8 +44,7 @@ def _drop_stale_cache() -> None:
     kernels and constants it uses from other modules (the engine, the
     domains), so an edit there would otherwise run stale machine code.
     """
-    sources = sorted(_HERE.glob("*.py")) + [_HERE.parent / "core.py"]
-    sources += [_HERE.parent / "domains" / f"{name}.py" for name in SUPPORTED]
+    sources = sorted(_HERE.glob("*.py")) + sorted((_HERE.parent / "domains").glob("*.py")) + [_HERE.parent / "core.py"]
     digest = hashlib.sha256(b"".join(path.read_bytes() for path in sources)).hexdigest()
     cache = _HERE / "__pycache__"
     stamp = cache / "kernel-sources.sha256"
