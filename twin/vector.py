@@ -9,8 +9,8 @@ from decision point to decision point in a numba kernel
 actions are ignored, observations are refreshed only for agents that became
 ready, and the Mac-CERTs / Mac-JERTs books are kept the same way — which
 ``tests/test_vector.py`` checks step for step (Capture Target's kernel draws
-Python's random numbers, so it matches under the same seeds).  Box Pushing,
-Capture Target and the abstract Warehouse have kernels.
+Python's random numbers, so it matches under the same seeds).  Every abstract
+domain has a kernel: Box Pushing, Capture Target, Overcooked, the Warehouse.
 """
 
 from __future__ import annotations
@@ -91,7 +91,7 @@ class VectorEnv:
         Seeds work as ``env.reset(seed)`` per environment: one per environment,
         or one int ``s`` for env b's ``s + b``; with ``None`` an environment
         never seeded is seeded from the OS and a seeded one continues its
-        random stream.  Box Pushing and the Warehouse draw no random numbers.
+        random stream.  Only Capture Target draws random numbers.
         """
         if mask is None:
             mask = np.ones(self.num_envs, np.bool_)
@@ -178,7 +178,7 @@ class VectorEnv:
 
 
 def make_vector(scenario_id: str, num_envs: int, auto_reset: bool = False, **options: Any) -> VectorEnv:
-    """B environments of a scenario on its compiled kernel (Box Pushing, Capture Target, the Warehouse)."""
+    """B environments of a scenario on its compiled kernel (every abstract domain has one)."""
     from twin.kernels import SUPPORTED, kernel_module
 
     if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:

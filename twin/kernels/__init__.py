@@ -1,4 +1,4 @@
-"""Compiled (numba) batched versions of the deterministic abstract domains.
+"""Compiled (numba) batched versions of the abstract domains.
 
 One module per domain holds its tick and macro-action logic as ``@njit``
 kernels over per-environment state arrays; :mod:`twin.kernels.engine` holds
