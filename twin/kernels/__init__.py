@@ -26,6 +26,7 @@ SUPPORTED = {
 }
 
 _HERE = Path(__file__).parent
+_KERNEL_DOMAINS = tuple(SUPPORTED)  # the domain modules the kernels import (fixed at import)
 
 
 def kernel_module(domain_module: str) -> ModuleType | None:
@@ -44,7 +45,8 @@ def _drop_stale_cache() -> None:
     kernels and constants it uses from other modules (the engine, the
     domains), so an edit there would otherwise run stale machine code.
     """
-    sources = sorted(_HERE.glob("*.py")) + sorted((_HERE.parent / "domains").glob("*.py")) + [_HERE.parent / "core.py"]
+    sources = sorted(_HERE.glob("*.py")) + [_HERE.parent / "core.py"]
+    sources += [_HERE.parent / "domains" / f"{name}.py" for name in _KERNEL_DOMAINS]
     digest = hashlib.sha256(b"".join(path.read_bytes() for path in sources)).hexdigest()
     cache = _HERE / "__pycache__"
     stamp = cache / "kernel-sources.sha256"
