@@ -35,7 +35,7 @@ class Params(NamedTuple):
     starts: np.ndarray     # [2, 3] col, row, orientation
     box_starts: np.ndarray  # [3, 2] left col, row (small 0, small 1, big)
     waypoints: np.ndarray  # [4, 2] the Move-to targets
-    step: np.ndarray       # [4, 2] (dcol, drow) per orientation
+    ahead: np.ndarray      # [4, 2] (dcol, drow) one cell ahead, per orientation
 
 
 class World(NamedTuple):
@@ -54,7 +54,7 @@ def params_from(domain: BoxPushing, horizon: int) -> Params:
         r_small_box=r["small_box"], r_wall=r["wall"], r_push_big_box_alone=r["push_big_box_alone"],
         gamma=domain.gamma, horizon=horizon,
         starts=np.array(domain._starts, np.int64), box_starts=np.array(domain._box_starts, np.int64),
-        waypoints=np.array(domain.waypoints, np.int64), step=STEP,
+        waypoints=np.array(domain.waypoints, np.int64), ahead=STEP,
     )
 
 
@@ -106,7 +106,7 @@ def _at_big_box_waypoints(w: World, b: int) -> bool:
 def _forward(p: Params, w: World, b: int, i: int) -> tuple[float, bool]:
     """Move one cell forward, pushing a small box north; (penalty, bumped)."""
     o = w.ori[b, i]
-    col, row = w.pos[b, i, 0] + p.step[o, 0], w.pos[b, i, 1] + p.step[o, 1]
+    col, row = w.pos[b, i, 0] + p.ahead[o, 0], w.pos[b, i, 1] + p.ahead[o, 1]
     if not _inside(p, col, row):
         return p.r_wall, True
     k = _box_at(w, b, col, row)
@@ -134,7 +134,7 @@ def _move_towards(p: Params, w: World, b: int, i: int, goal_col: int, goal_row: 
         return True
     best, best_cost = 0, np.inf
     for d in range(4):
-        c, r = col + p.step[d, 0], row + p.step[d, 1]
+        c, r = col + p.ahead[d, 0], row + p.ahead[d, 1]
         if _box_at(w, b, c, r) >= 0:
             continue
         turns = min((d - o + 4) % 4, (o - d + 4) % 4)
@@ -143,8 +143,8 @@ def _move_towards(p: Params, w: World, b: int, i: int, goal_col: int, goal_row: 
             best, best_cost = d, cost
     turns = (best - o + 4) % 4
     if turns == 0:
-        w.pos[b, i, 0] = col + p.step[best, 0]
-        w.pos[b, i, 1] = row + p.step[best, 1]
+        w.pos[b, i, 0] = col + p.ahead[best, 0]
+        w.pos[b, i, 1] = row + p.ahead[best, 1]
     elif turns == 2:
         w.ori[b, i] = (o + 1) % 4
     else:
@@ -160,7 +160,7 @@ def _macro_tick(p: Params, w: World, status: np.ndarray, b: int, i: int, action:
         return 0.0
     if action == PUSH:
         o = w.ori[b, i]
-        dc, dr = p.step[o, 0], p.step[o, 1]
+        dc, dr = p.ahead[o, 0], p.ahead[o, 1]
         if not _inside(p, w.pos[b, i, 0] + dc, w.pos[b, i, 1] + dr):
             status[b, i] = FAILED
             return p.r_wall
@@ -237,7 +237,7 @@ def _tick(p: Params, w: World, status: np.ndarray, b: int) -> tuple[float, bool]
 @helper
 def _observe(p: Params, w: World, b: int, i: int, out: np.ndarray) -> None:
     o = w.ori[b, i]
-    col, row = w.pos[b, i, 0] + p.step[o, 0], w.pos[b, i, 1] + p.step[o, 1]
+    col, row = w.pos[b, i, 0] + p.ahead[o, 0], w.pos[b, i, 1] + p.ahead[o, 1]
     k = _box_at(w, b, col, row)
     small = 0 <= k < BB
     big = k == BB
