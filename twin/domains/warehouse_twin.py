@@ -33,6 +33,9 @@ scripted policy, which reads those books — run unchanged on it.
   ``infos[a]["physics_fault"]`` holds the message (``None`` otherwise); the
   books keep the last sound state, so the final observations stay meaningful.
 * ``infos[a]["sim_time"]`` is the simulated time in seconds.
+* Options: ``mobile`` and ``arm`` (robot registry names, default the
+  scenario's ``[physics]`` ones) and ``timestep`` (s per MuJoCo step, at most
+  the control period; for experiments).
 * The arena is compiled once per domain; ``reset`` restacks the tools with a
   jitter within their slots (``TOOL_JITTER``, ``TOOL_YAW_JITTER``, the ranges
   the controllers were validated on in ``benchmarks/controller_reliability.py``)
