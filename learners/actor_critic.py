@@ -8,6 +8,8 @@ one critic iteration, hard target updates, no gradient clipping, no entropy
 bonus).  The policy-gradient terms are weighted by ``gamma**t`` with ``t`` the
 tick a macro-action was chosen (the discounted policy-gradient theorem; the
 reference weights by the tick index of the transition's last step instead).
+The steps take every agent's network at once (``NetGroup``), each with its
+own loss and optimizer.
 """
 
 from __future__ import annotations
