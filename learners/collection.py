@@ -25,47 +25,53 @@ import numpy as np
 
 from learners.actors import Controller
 from learners.buffers import Episode, EpisodeRecorder
+from learners.sources import EnvSlots, as_slots
 
 
-def run_first_finished(envs: Sequence, controller: Controller, n: int, seed_of: Callable[[int], int], mode: str,
-                       epsilon: float, rng: np.random.Generator) -> tuple[list[Episode], int]:
-    """The first ``n`` episodes to finish on ``envs`` run in lockstep; returns them and how many were started.
+def run_first_finished(envs: "EnvSlots | Sequence", controller: Controller, n: int, seed_of: Callable[[int], int],
+                       mode: str, epsilon: float, rng: np.random.Generator) -> tuple[list[Episode], int]:
+    """The first ``n`` episodes to finish on the environment slots run in lockstep; returns them and how many were started.
 
     Episode ``k`` started (counting from 0 in this call) runs with seed ``seed_of(k)``.
     """
+    envs = as_slots(envs)
     memory = controller.initial_memory(len(envs))
     started = 0
     active: dict[int, list] = {}     # slot -> [recorder, decision, clock offset of the episode's start]
     finished: list[tuple[int, int, Episode]] = []   # (finishing clock, slot, episode)
 
-    def start(slot: int, offset: int) -> None:
+    def start(offsets: dict[int, int]) -> None:
         nonlocal started
-        decision = envs[slot].reset_decision(seed_of(started))
-        started += 1
-        controller.reset(memory, slot)
-        active[slot] = [EpisodeRecorder(decision, envs[slot].gamma, slot), decision, offset]
+        seeds = {}
+        for slot in offsets:
+            seeds[slot] = seed_of(started)
+            started += 1
+        firsts = envs.reset(seeds)
+        for slot, offset in offsets.items():
+            controller.reset(memory, slot)
+            active[slot] = [EpisodeRecorder(firsts[slot], envs.gamma, slot), firsts[slot], offset]
 
     def clock(slot: int) -> int:
         _, decision, offset = active[slot]
         return offset + decision.t
 
-    for slot in range(len(envs)):
-        start(slot, 0)
+    start({slot: 0 for slot in range(len(envs))})
     cutoff = float("inf")
     while True:
         order = [s for s in sorted(active) if clock(s) < cutoff]
         if not order:
             break
         actions = controller.act(memory, order, [active[s][1] for s in order], mode, epsilon, rng)
-        for slot, action in zip(order, actions):
+        restarts = {}
+        for slot, decision in zip(order, envs.step(order, actions)):
             entry = active[slot]
-            decision = envs[slot].step_decision(action.tolist())
             entry[0].add(decision)
             entry[1] = decision
             if decision.done:
                 end = clock(slot)
                 finished.append((end, slot, entry[0].finish()))
-                start(slot, end)
+                restarts[slot] = end
+        start(restarts)
         if len(finished) >= n:
             cutoff = sorted(f[0] for f in finished)[n - 1]
     finished.sort(key=lambda f: (f[0], f[1]))

@@ -38,7 +38,8 @@ import torch
 from tqdm import tqdm
 
 import twin
-from twin.workers import EnvWorkers, step_all
+from twin.registry import OptionError
+from twin.workers import EnvWorkers
 from learners import checkpoint
 from learners.actors import Controller
 from learners.base import EnvSpec
@@ -46,6 +47,7 @@ from learners.buffers import Episode, EpisodeRecorder
 from learners.collection import run_first_finished
 from learners.exploration import LinearSchedule
 from learners.registry import learner_class
+from learners.sources import EnvSlots, PythonSlots, VectorSlots, as_slots
 from learners.targets import crossed
 
 try:
@@ -75,6 +77,8 @@ class RunConfig:
                                         # physics twin, none (this process) on abstract scenarios; 1 = none
     collection: str = "every"           # "every": each batch episode runs to its end; "first-finished": the
                                         # reference's first episodes to finish on envs in lockstep (learners.collection)
+    vector: bool = True                 # step abstract scenarios on their compiled vector kernel (learners.sources;
+                                        # the same episodes); False = one Python environment per slot
 
     def __post_init__(self) -> None:
         for name in ("episodes", "episodes_per_train", "eval_every", "eval_episodes", "checkpoint_every"):
@@ -156,6 +160,18 @@ def _version(dist: str) -> str:
         return "unknown"
 
 
+def _episode_slots(setup: TrainSetup, count: int, workers: EnvWorkers | None = None) -> EnvSlots:
+    """``count`` slots: the scenario's vector kernel when it runs these options, else Python environments."""
+    if workers:
+        return PythonSlots(workers.envs)
+    if setup.run.vector and setup.fidelity == "abstract":
+        try:
+            return VectorSlots(twin.make_vector(setup.scenario, num_envs=count, **setup.scenario_options))
+        except OptionError:
+            pass  # no kernel for this domain, or options it does not run (e.g. a calibrated warehouse)
+    return PythonSlots([setup.make_env() for _ in range(count)])
+
+
 def _rollout_workers(setup: TrainSetup) -> EnvWorkers | None:
     """The training envs in worker processes (setting ``processes``), or None to keep them in this one."""
     run = setup.run
@@ -170,34 +186,39 @@ def episode_seed(seed: int, stream: int, index: int) -> int:
     return int(np.random.SeedSequence([seed, stream, index]).generate_state(1)[0])
 
 
-def run_episodes(envs: Sequence, controller: Controller, seeds: Sequence[int], mode: str, epsilon: float,
-                 rng: np.random.Generator) -> list[Episode]:
-    """Run one episode per seed on the environments in lockstep; episodes come back in seed order.
+def run_episodes(envs: "EnvSlots | Sequence", controller: Controller, seeds: Sequence[int], mode: str,
+                 epsilon: float, rng: np.random.Generator) -> list[Episode]:
+    """Run one episode per seed on the environment slots in lockstep; episodes come back in seed order.
 
     Each round, every slot that is mid-episode sits at a decision point; the
     controller acts for all of them at once, then each slot advances to its
     next decision point.  A slot whose episode ended starts the next pending seed.
     """
+    envs = as_slots(envs)
     slots = min(len(envs), len(seeds))
     memory = controller.initial_memory(slots)
     results: list[Episode | None] = [None] * len(seeds)
     active: dict[int, list] = {}  # slot -> [episode index, recorder, current decision]
     pending = iter(range(len(seeds)))
 
-    def start(slot: int) -> None:
-        k = next(pending, None)
-        if k is None:
-            return
-        decision = envs[slot].reset_decision(seeds[k])
-        controller.reset(memory, slot)
-        active[slot] = [k, EpisodeRecorder(decision, envs[slot].gamma, slot), decision]
+    def start(free: Sequence[int]) -> None:
+        chosen = {}
+        for slot in free:
+            k = next(pending, None)
+            if k is None:
+                break
+            chosen[slot] = k
+        firsts = envs.reset({slot: seeds[k] for slot, k in chosen.items()})
+        for slot, k in chosen.items():
+            controller.reset(memory, slot)
+            active[slot] = [k, EpisodeRecorder(firsts[slot], envs.gamma, slot), firsts[slot]]
 
-    for slot in range(slots):
-        start(slot)
+    start(range(slots))
     while active:
         order = sorted(active)
         actions = controller.act(memory, order, [active[s][2] for s in order], mode, epsilon, rng)
-        decisions = step_all([envs[s] for s in order], [a.tolist() for a in actions])
+        decisions = envs.step(order, actions)
+        ended = []
         for slot, decision in zip(order, decisions):
             entry = active[slot]
             entry[1].add(decision)
@@ -205,7 +226,9 @@ def run_episodes(envs: Sequence, controller: Controller, seeds: Sequence[int], m
             if decision.done:
                 results[entry[0]] = entry[1].finish()
                 del active[slot]
-                start(slot)
+                ended.append(slot)
+        if ended:
+            start(ended)
     return results
 
 
@@ -239,6 +262,7 @@ def _comparable(snapshot: dict[str, Any]) -> dict[str, Any]:
     out = json.loads(json.dumps(snapshot))
     out["run"].pop("episodes", None)
     out["run"].pop("processes", None)  # the same episodes in any number of processes
+    out["run"].pop("vector", None)     # and on the vector kernel or Python environments
     out.pop("software", None)
     return out
 
@@ -272,12 +296,15 @@ def train(setup: TrainSetup, out_dir: Path | str, resume: bool = False, progress
     torch.manual_seed(setup.seed)
     rng = np.random.default_rng(setup.seed)
     workers = _rollout_workers(setup)
-    train_envs = workers.envs if workers else [setup.make_env() for _ in range(run.slots)]
-    eval_envs = [setup.make_env() for _ in range(min(run.slots, run.eval_episodes))]
-    spec = EnvSpec.of(train_envs[0])
+    train_slots = _episode_slots(setup, run.slots, workers)
+    eval_count = min(run.slots, run.eval_episodes)
+    eval_envs = [setup.make_env() for _ in range(eval_count)] if recordings else None  # recorded on Python envs
+    eval_slots = PythonSlots(eval_envs) if recordings else _episode_slots(setup, eval_count)
+    env = eval_envs[0] if recordings else setup.make_env()
+    spec = EnvSpec.of(env)
     learner = learner_class(setup.learner)(spec, setup.learner_config)
-    snapshot = setup.snapshot(train_envs[0])
-    facts = checkpoint.scenario_facts(train_envs[0], spec)
+    snapshot = setup.snapshot(env)
+    facts = checkpoint.scenario_facts(env, spec)
     epsilon_at = LinearSchedule(run.epsilon_start, run.epsilon_end, run.epsilon_decay_episodes)
     eval_seeds = [episode_seed(setup.seed, EVAL_STREAM, j) for j in range(run.eval_episodes)]
 
@@ -315,7 +342,7 @@ def train(setup: TrainSetup, out_dir: Path | str, resume: bool = False, progress
     def log_evaluation() -> None:
         with (recordings.evaluation(eval_envs[0], len(evaluations), state["episodes"]) if recordings
               else contextlib.nullcontext()):
-            result = evaluate(eval_envs, policy_of(learner), eval_seeds, run.eval_mode, rng)
+            result = evaluate(eval_slots, policy_of(learner), eval_seeds, run.eval_mode, rng)
         pending = state["pending_returns"]
         row = {"episode": state["episodes"], "train_return": float(mean(pending)) if pending else float("nan"),
                "eval_return": result.discounted_return, "eval_return_undiscounted": result.ret,
@@ -352,12 +379,12 @@ def train(setup: TrainSetup, out_dir: Path | str, resume: bool = False, progress
             if run.collection == "first-finished":
                 first = state["started"]
                 batch, started = run_first_finished(
-                    train_envs, learner.controller, n, lambda k: episode_seed(setup.seed, TRAIN_STREAM, first + k),
+                    train_slots, learner.controller, n, lambda k: episode_seed(setup.seed, TRAIN_STREAM, first + k),
                     "explore", epsilon, rng)
                 state["started"] = first + started
             else:
                 seeds = [episode_seed(setup.seed, TRAIN_STREAM, done + k) for k in range(n)]
-                batch = run_episodes(train_envs, learner.controller, seeds, "explore", epsilon, rng)
+                batch = run_episodes(train_slots, learner.controller, seeds, "explore", epsilon, rng)
             stats = learner.update(batch, epsilon)
             learner.after_episodes(done, done + n)
             state["episodes"] = done + n
