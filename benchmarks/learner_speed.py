@@ -8,7 +8,10 @@ and what that means for the thesis's 40k-episode protocol.  Q-learners start
 training after their first episode here (instead of after the preset's warm-up
 of hundreds of episodes), so the measured stretch includes their training cost.
 
-    python benchmarks/learner_speed.py [--episodes 200] [--learners mac_iaicc ...]
+    python benchmarks/learner_speed.py [--episodes 200] [--learners mac_iaicc ...] [--python-envs]
+
+``--python-envs`` collects on one Python environment per slot instead of the
+compiled vector environment (the runner's ``vector`` setting), for before/after.
 """
 
 from __future__ import annotations
@@ -18,7 +21,10 @@ import platform
 import tempfile
 import time
 
+import numpy as np
 import torch
+
+import twin
 
 from learners.presets import build_configs, matching_preset
 from learners.registry import learner_class, learner_names
@@ -29,7 +35,7 @@ SCENARIOS = {"box-pushing-10": ("box-pushing", {"grid": 10}), "warehouse-a": ("w
 SIBLINGS = {"macdec_ddrqn": "parallel_macdec_ddrqn", "parallel_macdec_ddrqn": "macdec_ddrqn"}
 
 
-def measure(learner: str, scenario: str, options: dict, episodes: int) -> dict:
+def measure(learner: str, scenario: str, options: dict, episodes: int, vector: bool = True) -> dict:
     chosen = matching_preset(learner, scenario, options)
     if chosen is None and learner in SIBLINGS:
         chosen = matching_preset(SIBLINGS[learner], scenario, options)
@@ -39,11 +45,15 @@ def measure(learner: str, scenario: str, options: dict, episodes: int) -> dict:
     batch = settings.get("episodes_per_train", 8)
     episodes = max(episodes // batch, 1) * batch
     # evaluate only once at the start (1 episode), no checkpoint until the end
-    settings.update(episodes=episodes, eval_every=10**9, eval_episodes=1, checkpoint_every=10**9)
+    settings.update(episodes=episodes, eval_every=10**9, eval_episodes=1, checkpoint_every=10**9, vector=vector)
     if "start_train_episodes" in learner_class(learner).Config.__dataclass_fields__:
         settings["start_train_episodes"] = 1
     run, config = build_configs(learner, settings)
     setup = TrainSetup(scenario, {**(chosen.scenario_options if chosen else {}), **options}, learner, run, config)
+    if vector:  # load the compiled kernel once up front (a one-time cost per process, cached on disk)
+        warm = twin.make_vector(scenario, num_envs=1, **setup.scenario_options)
+        warm.reset(0)
+        warm.step_decision(np.zeros((1, len(warm.agents)), np.int64))
     with tempfile.TemporaryDirectory() as out:
         start = time.perf_counter()
         result = train(setup, out, progress=False)
@@ -57,16 +67,19 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=200)
     parser.add_argument("--learners", nargs="+", default=learner_names())
     parser.add_argument("--scenarios", nargs="+", default=list(SCENARIOS), choices=list(SCENARIOS))
+    parser.add_argument("--python-envs", action="store_true", help="one Python environment per slot (no kernel)")
     args = parser.parse_args()
     torch.set_num_threads(1)
     torch.optim.Adam([torch.zeros(1, requires_grad=True)])  # pay torch's one-time optimizer import up front
-    print(f"# learner speed ({platform.processor() or platform.machine()}, torch {torch.__version__}, 1 thread)\n")
+    backend = "Python environments" if args.python_envs else "vector environments"
+    print(f"# learner speed ({platform.processor() or platform.machine()}, torch {torch.__version__}, 1 thread, "
+          f"{backend})\n")
     print("| learner | scenario | preset | envs | episodes/train | episodes | s | episodes/s | 40k episodes |")
     print("|---|---|---|---|---|---|---|---|---|")
     for learner in args.learners:
         for name in args.scenarios:
             scenario, options = SCENARIOS[name]
-            r = measure(learner, scenario, options, args.episodes)
+            r = measure(learner, scenario, options, args.episodes, vector=not args.python_envs)
             rate = r["episodes"] / r["seconds"]
             print(f"| {learner} | {name} | {r['preset']} | {r['envs']} | {r['batch']} | {r['episodes']} | "
                   f"{r['seconds']:.1f} | {rate:.1f} | {40_000 / rate / 60:.0f} min |", flush=True)
