@@ -2,9 +2,10 @@
 protocol, logs, checkpoints and exact resumption.
 
 A run alternates (thesis Algorithms, outer loop): collect ``episodes_per_train``
-episodes with the ε-soft behaviour policy on ``envs`` environments stepped in
-lockstep (one batched network forward per decision round), give them to the
-learner, advance the episode-counted schedules.  Every ``eval_every`` training
+episodes with the ε-soft behaviour policy on ``envs`` environment slots stepped
+in lockstep (one batched network forward per decision round; on abstract
+scenarios the slots are one compiled vector environment, :mod:`learners.sources`),
+give them to the learner, advance the episode-counted schedules.  Every ``eval_every`` training
 episodes it measures the mean discounted return of ``eval_episodes`` test
 episodes (greedy by default; γ of the scenario), writes a CSV row, and every
 ``checkpoint_every`` episodes it writes a checkpoint.
@@ -298,9 +299,12 @@ def train(setup: TrainSetup, out_dir: Path | str, resume: bool = False, progress
     workers = _rollout_workers(setup)
     train_slots = _episode_slots(setup, run.slots, workers)
     eval_count = min(run.slots, run.eval_episodes)
-    eval_envs = [setup.make_env() for _ in range(eval_count)] if recordings else None  # recorded on Python envs
-    eval_slots = PythonSlots(eval_envs) if recordings else _episode_slots(setup, eval_count)
-    env = eval_envs[0] if recordings else setup.make_env()
+    if recordings:  # recorders watch Python environments
+        eval_envs = [setup.make_env() for _ in range(eval_count)]
+        eval_slots: EnvSlots = PythonSlots(eval_envs)
+    else:
+        eval_slots = _episode_slots(setup, eval_count)
+    env = setup.make_env()  # the scenario's facts: spaces, snapshot, checkpoint checks
     spec = EnvSpec.of(env)
     learner = learner_class(setup.learner)(spec, setup.learner_config)
     snapshot = setup.snapshot(env)
