@@ -243,7 +243,8 @@ class WarehouseTeam:
                 return False
         return all(slot != k for _, slot in self.staged)
 
-    def _in_slot(self, tool: ToolInfo, k: int) -> bool:
+    def in_slot(self, tool: ToolInfo, k: int) -> bool:
+        """Whether a tool lies flat in staging slot k on the table."""
         sx, sy = self.layout.staging_slots[k]
         p = self.sim.data.xpos[tool.body]
         return math.hypot(p[0] - sx, p[1] - sy) < 0.06 and abs(p[2] - self.layout.table_z) < 0.02
@@ -333,7 +334,7 @@ class WarehouseTeam:
 
     def _pass(self, i: int):
         budget = int(self.budget_factor * self.pass_ticks * self.tick_control)
-        self.staged = [(t, k) for t, k in self.staged if self._in_slot(t, k)]  # forget tools that left their slot
+        self.staged = [(t, k) for t, k in self.staged if self.in_slot(t, k)]  # forget tools that left their slot
         if not self.staged:
             return _EmptyPass(self, i), None, self.pass_ticks * self.tick_control
         tool, slot = self.staged[0]

@@ -102,7 +102,6 @@ class WarehouseTwin(Warehouse):
         self.fault = None
         self.log = []
         self.with_humans: dict[str, int] = {}  # tool name -> the human who took it
-        self._fetch_ticks = 0
         self._read_physics()
 
     def start(self, agent: int, action: int) -> None:
@@ -219,7 +218,7 @@ class WarehouseTwin(Warehouse):
                 out[tool.name] = "gripper"
             elif tool.name in in_basket:
                 out[tool.name] = f"basket_{in_basket[tool.name]}"
-            elif any(team._in_slot(tool, k) for k in range(len(lay.staging_slots))):
+            elif any(team.in_slot(tool, k) for k in range(len(lay.staging_slots))):
                 out[tool.name] = "staging"
             elif tool.name in self.with_humans and p[2] < 0.05 and _near_bench(p, self.benches[self.with_humans[tool.name]]):
                 out[tool.name] = f"human_{self.with_humans[tool.name]}"
