@@ -1,7 +1,8 @@
 """Transfer table: learners trained on the abstract scenario, their return there and on the physics twin.
 
 Usage: python benchmarks/transfer.py [--scenarios ID ...] [--learners NAME ...] [--episodes N]
-           [--eval-episodes M] [--out DIR] [--set KEY=VALUE ...] [-o NAME=VALUE ...] [--tag TAG] [--table FILE.md]
+           [--eval-episodes M] [--out DIR] [--preset NAME] [--set KEY=VALUE ...] [-o NAME=VALUE ...] [--tag TAG]
+           [--table FILE.md]
 
 For every scenario × learner the run directory ``OUT/<scenario>/<learner>[-TAG]``
 is reused when it holds a checkpoint (trained by this script or by ``twin
@@ -72,7 +73,7 @@ def trained_run(scenario: str, learner: str, run_dir: Path, args: argparse.Names
     overrides = dict(args.settings)
     if args.episodes is not None:
         overrides["episodes"] = args.episodes
-    setup = resolve_setup(learner, scenario, dict(args.option), overrides=overrides, seed=args.seed)
+    setup = resolve_setup(learner, scenario, dict(args.option), args.preset, overrides, args.seed)
     print(f"{scenario} {learner}: training {setup.run.episodes} episodes -> {run_dir}", flush=True)
     result = train(setup, run_dir, progress=True)
     if result.evaluations:
@@ -110,6 +111,8 @@ def main() -> None:
     p.add_argument("--envs", type=int, default=4, help="environments stepped in lockstep while evaluating")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", type=Path, default=Path("runs/transfer"))
+    p.add_argument("--preset", help="preset name (default: the one written for the scenario and options; with "
+                                    "-o calibration=... none matches, so name it, e.g. --preset warehouse-a)")
     p.add_argument("--tag", help="run directories OUT/<scenario>/<learner>-TAG (e.g. 'calibrated')")
     p.add_argument("--set", dest="settings", type=parse_assignment, action="append", default=[], metavar="KEY=VALUE",
                    help="training setting over the preset, e.g. --set epsilon_decay_episodes=2500")
