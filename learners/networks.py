@@ -65,6 +65,21 @@ def _sigmoid(x: np.ndarray) -> np.ndarray:
     return 0.5 * (1.0 + np.tanh(0.5 * x))
 
 
+def _forward(step: "RecurrentStep | StackedStep", x: np.ndarray, memory: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """FC–FC–GRU–FC–FC in numpy on a step's weights; leading axes (a stack of networks) broadcast."""
+    for w, b in step.layers:
+        x = _leaky_relu(x @ w + b)
+    gi = x @ step.w_ih + step.b_ih
+    gh = memory @ step.w_hh + step.b_hh
+    H = step.memory_size
+    r = _sigmoid(gi[..., :H] + gh[..., :H])
+    z = _sigmoid(gi[..., H:2 * H] + gh[..., H:2 * H])
+    n = np.tanh(gi[..., 2 * H:] + r * gh[..., 2 * H:])
+    memory = (1.0 - z) * n + z * memory
+    (w3, b3), (w4, b4) = step.head
+    return _leaky_relu(memory @ w3 + b3) @ w4 + b4, memory
+
+
 class RecurrentStep:
     """``RecurrentNet.step`` in numpy, on a frozen copy of the network's weights."""
 
@@ -82,17 +97,7 @@ class RecurrentStep:
         self.memory_size = net.memory_size
 
     def __call__(self, x: np.ndarray, memory: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        for w, b in self.layers:
-            x = _leaky_relu(x @ w + b)
-        gi = x @ self.w_ih + self.b_ih
-        gh = memory @ self.w_hh + self.b_hh
-        H = self.memory_size
-        r = _sigmoid(gi[:, :H] + gh[:, :H])
-        z = _sigmoid(gi[:, H:2 * H] + gh[:, H:2 * H])
-        n = np.tanh(gi[:, 2 * H:] + r * gh[:, 2 * H:])
-        memory = (1.0 - z) * n + z * memory
-        (w3, b3), (w4, b4) = self.head
-        return _leaky_relu(memory @ w3 + b3) @ w4 + b4, memory
+        return _forward(self, x, memory)
 
 
 class StackedStep:
@@ -118,17 +123,7 @@ class StackedStep:
 
     def __call__(self, x: np.ndarray, memory: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``x`` (G, rows, widest input), ``memory`` (G, rows, H) → scores (G, rows, widest output), memory."""
-        for w, b in self.layers:
-            x = _leaky_relu(x @ w + b)
-        gi = x @ self.w_ih + self.b_ih
-        gh = memory @ self.w_hh + self.b_hh
-        H = self.memory_size
-        r = _sigmoid(gi[..., :H] + gh[..., :H])
-        z = _sigmoid(gi[..., H:2 * H] + gh[..., H:2 * H])
-        n = np.tanh(gi[..., 2 * H:] + r * gh[..., 2 * H:])
-        memory = (1.0 - z) * n + z * memory
-        (w3, b3), (w4, b4) = self.head
-        return _leaky_relu(memory @ w3 + b3) @ w4 + b4, memory
+        return _forward(self, x, memory)
 
 
 def _stack_layer(layers: Sequence[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:

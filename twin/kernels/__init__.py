@@ -5,8 +5,9 @@ kernels over per-environment state arrays; :mod:`twin.kernels.engine` holds
 the macro-action books (readiness, Mac-CERTs / Mac-JERTs) they share.  A
 kernel module provides ``Params`` and ``params_from(domain, horizon)`` (the
 facts, copied from a built Python domain), ``World`` and ``new_world`` (the
-per-environment state), ``reset`` and ``step``, and ``seed`` if the domain
-draws random numbers.  The
+per-environment state), its hooks into the one decision-point loop
+(:func:`engine.register`; ``reset`` and ``step`` are :func:`engine.reset` and
+:func:`engine.step`), and ``seed`` if the domain draws random numbers.  The
 Python domains stay the reference semantics: ``tests/test_vector.py`` checks
 the kernels against them step for step.  :mod:`twin.vector` is the user API.
 """

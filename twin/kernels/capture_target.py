@@ -18,7 +18,7 @@ from twin.core import FAILED, SUCCEEDED
 from twin.domains.capture_target import MOVE_TO_TARGET, STAY, CaptureTarget
 from twin.kernels import engine
 from twin.kernels import python_random as pyrandom
-from twin.kernels.engine import Books, entry_point, helper
+from twin.kernels.engine import entry_point, helper
 
 MOVES = np.array([[0, 1], [0, -1], [-1, 0], [1, 0], [0, 0]], np.int64)         # N, S, W, E, Stay
 PERPENDICULAR = np.array([[2, 3], [3, 2], [1, 0], [0, 1], [4, 4]], np.int64)   # where a slip goes
@@ -139,6 +139,11 @@ def _reset_world(p: Params, w: World, b: int) -> None:
 
 
 @helper
+def _start(p: Params, w: World, b: int, i: int, action: int) -> None:
+    w.action[b, i] = action
+
+
+@helper
 def _tick(p: Params, w: World, status: np.ndarray, b: int) -> tuple[float, bool]:
     for i in range(N_AGENTS):
         action = w.action[b, i]
@@ -179,25 +184,13 @@ def _observe(p: Params, w: World, b: int, i: int, out: np.ndarray) -> None:
 
 
 @helper
-def _write_state(p: Params, w: World, b: int, out: np.ndarray) -> None:
+def _write_state(p: Params, w: World, status: np.ndarray, b: int, out: np.ndarray) -> None:
     n = p.grid
     for i in range(N_AGENTS):
         out[2 * i] = w.pos[b, i, 0] / n
         out[2 * i + 1] = w.pos[b, i, 1] / n
     out[4] = w.target[b, 0] / n
     out[5] = w.target[b, 1] / n
-
-
-# -- batched entry points -----------------------------------------------------------------
-
-
-@helper
-def _reset_env(p: Params, w: World, books: Books, obs: np.ndarray, state: np.ndarray, b: int) -> None:
-    engine.reset_books(books, b)
-    _reset_world(p, w, b)
-    for i in range(N_AGENTS):
-        _observe(p, w, b, i, obs[b, i])
-    _write_state(p, w, b, state[b])
 
 
 @entry_point
@@ -208,52 +201,8 @@ def seed(w: World, mask: np.ndarray, keys: np.ndarray, key_lengths: np.ndarray) 
             pyrandom.seed(w.mt, w.mt_pos, b, keys[b], key_lengths[b])
 
 
-@entry_point
-def reset(p: Params, w: World, books: Books, obs: np.ndarray, state: np.ndarray, mask: np.ndarray) -> None:
-    """Reset the environments where ``mask`` is set (continuing their random streams)."""
-    for b in range(mask.shape[0]):
-        if mask[b]:
-            _reset_env(p, w, books, obs, state, b)
-
-
-@entry_point
-def step(
-    p: Params, w: World, books: Books, actions: np.ndarray, action_counts: np.ndarray, obs: np.ndarray,
-    state: np.ndarray, auto_reset: bool,
-) -> int:
-    """Advance every environment to its next decision point (``MacroEngine.step``); -1.
-
-    Environments that were already done are reset instead (continuing their
-    random streams) when ``auto_reset`` is set, else left as they are
-    (:func:`engine.idle`).  If a ready agent's action is out of range nothing
-    changes and the result is ``b * n + i`` (:func:`engine.first_bad_action`)."""
-    bad = engine.first_bad_action(books, actions, action_counts)
-    if bad >= 0:
-        return bad
-    for b in range(actions.shape[0]):
-        if books.done[b]:
-            if auto_reset:
-                _reset_env(p, w, books, obs, state, b)
-            else:
-                engine.idle(books, b)
-            continue
-        for i in range(N_AGENTS):
-            if engine.begin(books, b, i, actions[b, i]):
-                w.action[b, i] = actions[b, i]
-        t = books.t[b]
-        discounted = undiscounted = 0.0
-        discount = 1.0
-        while True:
-            reward, terminated = _tick(p, w, books.status, b)
-            discounted += discount * reward
-            discount *= p.gamma
-            undiscounted += reward
-            t += 1
-            if engine.span_over(books, b, t, terminated, p.horizon):
-                break
-        engine.close_span(books, b, discounted, undiscounted, discount, t, terminated, p.horizon)
-        for i in range(N_AGENTS):
-            if books.ready[b, i]:
-                _observe(p, w, b, i, obs[b, i])
-        _write_state(p, w, b, state[b])
-    return -1
+engine.register(Params, engine.Hooks(
+    reset_world=_reset_world, start=_start, tick=_tick, observe=_observe, write_state=_write_state,
+))
+reset = engine.reset
+step = engine.step

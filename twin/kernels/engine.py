@@ -7,15 +7,18 @@ readiness, the ready agents' new macro-actions, and the span booking of the
 per-agent (Mac-CERTs) and joint (Mac-JERTs) discounted rewards.  A domain
 kernel's step loop is: :func:`begin` each agent (and start the ready ones'
 macro-actions in the domain), tick until :func:`span_over`, then
-:func:`close_span`.
+:func:`close_span`.  That loop is written once, in :func:`reset` and
+:func:`step`: a domain kernel module only registers its hooks (:func:`register`).
 """
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Callable, NamedTuple
 
 import numpy as np
 from numba import njit
+from numba.core.errors import TypingError
+from numba.extending import overload
 
 from twin.core import NO_MACRO, RUNNING, SUCCEEDED
 
@@ -160,3 +163,150 @@ def close_span(
     books.joint_reward[b] = discounted
     books.joint_duration[b] = span
     books.reward[b] = undiscounted
+
+
+# -- the generic entry points -------------------------------------------------------------
+
+
+class Hooks(NamedTuple):
+    """A domain kernel's part of :func:`reset` and :func:`step` (``@helper`` kernels)."""
+
+    reset_world: Callable  # (p, w, b): the domain's own reset of environment b
+    start: Callable        # (p, w, b, i, action): agent i starts a new macro-action
+    tick: Callable         # (p, w, status, b) -> (reward, terminated): one tick of environment b
+    observe: Callable      # (p, w, b, i, out): agent i's observation into out
+    write_state: Callable  # (p, w, status, b, out): the global state into out
+
+
+_HOOKS: dict[type, Hooks] = {}
+
+
+def register(params_class: type, hooks: Hooks) -> None:
+    """Make :func:`reset` and :func:`step` drive the domain whose ``Params`` is ``params_class``.
+
+    The hooks are looked up by the type of ``p`` when the entry points are
+    compiled for it, so they are direct calls in the machine code (as fast as
+    a hand-written loop) and the compiled entry points stay cacheable.
+    """
+    _HOOKS[params_class] = hooks
+
+
+def _hook(p, name: str):
+    hooks = _HOOKS.get(getattr(p, "instance_class", None))
+    if hooks is None:
+        raise TypingError(f"no domain kernel registered its hooks for params of type {p}")
+    return getattr(hooks, name)
+
+
+def _reset_world(p, w, b):
+    """The registered domain's ``reset_world`` (resolved when compiled)."""
+
+
+def _start(p, w, b, i, action):
+    """The registered domain's ``start`` (resolved when compiled)."""
+
+
+def _tick(p, w, status, b):
+    """The registered domain's ``tick`` (resolved when compiled)."""
+
+
+def _observe(p, w, b, i, out):
+    """The registered domain's ``observe`` (resolved when compiled)."""
+
+
+def _write_state(p, w, status, b, out):
+    """The registered domain's ``write_state`` (resolved when compiled)."""
+
+
+_HOOK_OPTIONS = {"_nrt": False, "no_cpython_wrapper": True, "no_cfunc_wrapper": True}
+
+
+@overload(_reset_world, jit_options=_HOOK_OPTIONS, inline="always")
+def _reset_world_of(p, w, b):
+    hook = _hook(p, "reset_world")
+    return lambda p, w, b: hook(p, w, b)
+
+
+@overload(_start, jit_options=_HOOK_OPTIONS, inline="always")
+def _start_of(p, w, b, i, action):
+    hook = _hook(p, "start")
+    return lambda p, w, b, i, action: hook(p, w, b, i, action)
+
+
+@overload(_tick, jit_options=_HOOK_OPTIONS, inline="always")
+def _tick_of(p, w, status, b):
+    hook = _hook(p, "tick")
+    return lambda p, w, status, b: hook(p, w, status, b)
+
+
+@overload(_observe, jit_options=_HOOK_OPTIONS, inline="always")
+def _observe_of(p, w, b, i, out):
+    hook = _hook(p, "observe")
+    return lambda p, w, b, i, out: hook(p, w, b, i, out)
+
+
+@overload(_write_state, jit_options=_HOOK_OPTIONS, inline="always")
+def _write_state_of(p, w, status, b, out):
+    hook = _hook(p, "write_state")
+    return lambda p, w, status, b, out: hook(p, w, status, b, out)
+
+
+@helper
+def _reset_env(p, w, books: Books, obs: np.ndarray, state: np.ndarray, b: int) -> None:
+    reset_books(books, b)
+    _reset_world(p, w, b)
+    for i in range(books.ready.shape[1]):
+        _observe(p, w, b, i, obs[b, i])
+    _write_state(p, w, books.status, b, state[b])
+
+
+@entry_point
+def reset(p, w, books: Books, obs: np.ndarray, state: np.ndarray, mask: np.ndarray) -> None:
+    """Reset the environments where ``mask`` is set (continuing any random streams)."""
+    for b in range(mask.shape[0]):
+        if mask[b]:
+            _reset_env(p, w, books, obs, state, b)
+
+
+@entry_point
+def step(
+    p, w, books: Books, actions: np.ndarray, action_counts: np.ndarray, obs: np.ndarray, state: np.ndarray,
+    auto_reset: bool,
+) -> int:
+    """Advance every environment to its next decision point (``MacroEngine.step``); -1.
+
+    Environments that were already done are reset instead (continuing any
+    random streams) when ``auto_reset`` is set, else left as they are
+    (:func:`idle`).  If a ready agent's action is out of range nothing changes
+    and the result is ``b * n + i`` (:func:`first_bad_action`)."""
+    bad = first_bad_action(books, actions, action_counts)
+    if bad >= 0:
+        return bad
+    n = books.ready.shape[1]
+    for b in range(actions.shape[0]):
+        if books.done[b]:
+            if auto_reset:
+                _reset_env(p, w, books, obs, state, b)
+            else:
+                idle(books, b)
+            continue
+        for i in range(n):
+            if begin(books, b, i, actions[b, i]):
+                _start(p, w, b, i, actions[b, i])
+        t = books.t[b]
+        discounted = undiscounted = 0.0
+        discount = 1.0
+        while True:
+            reward, terminated = _tick(p, w, books.status, b)
+            discounted += discount * reward
+            discount *= p.gamma
+            undiscounted += reward
+            t += 1
+            if span_over(books, b, t, terminated, p.horizon):
+                break
+        close_span(books, b, discounted, undiscounted, discount, t, terminated, p.horizon)
+        for i in range(n):
+            if books.ready[b, i]:
+                _observe(p, w, b, i, obs[b, i])
+        _write_state(p, w, books.status, b, state[b])
+    return -1

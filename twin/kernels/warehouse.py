@@ -19,7 +19,7 @@ import numpy as np
 from twin.core import FAILED, RUNNING, SUCCEEDED, TIMED_OUT
 from twin.domains.warehouse import NONE, Warehouse
 from twin.kernels import engine
-from twin.kernels.engine import Books, entry_point, helper
+from twin.kernels.engine import helper
 from twin.kernels.rounding import python_round
 from twin.registry import OptionError
 
@@ -312,65 +312,8 @@ def _write_state(p: Params, w: World, status: np.ndarray, b: int, out: np.ndarra
         q += 1
 
 
-# -- batched entry points -----------------------------------------------------------------
-
-
-@helper
-def _reset_env(p: Params, w: World, books: Books, obs: np.ndarray, state: np.ndarray, b: int) -> None:
-    engine.reset_books(books, b)
-    _reset_world(p, w, b)
-    for i in range(p.n_tbs + 1):
-        _observe(p, w, b, i, obs[b, i])
-    _write_state(p, w, books.status, b, state[b])
-
-
-@entry_point
-def reset(p: Params, w: World, books: Books, obs: np.ndarray, state: np.ndarray, mask: np.ndarray) -> None:
-    """Reset the environments where ``mask`` is set."""
-    for b in range(mask.shape[0]):
-        if mask[b]:
-            _reset_env(p, w, books, obs, state, b)
-
-
-@entry_point
-def step(
-    p: Params, w: World, books: Books, actions: np.ndarray, action_counts: np.ndarray, obs: np.ndarray,
-    state: np.ndarray, auto_reset: bool,
-) -> int:
-    """Advance every environment to its next decision point (``MacroEngine.step``); -1.
-
-    Environments that were already done are reset instead when ``auto_reset``
-    is set, else left as they are (:func:`engine.idle`).  If a ready agent's
-    action is out of range nothing changes and the result is ``b * n + i``
-    (:func:`engine.first_bad_action`)."""
-    bad = engine.first_bad_action(books, actions, action_counts)
-    if bad >= 0:
-        return bad
-    n_agents = p.n_tbs + 1
-    for b in range(actions.shape[0]):
-        if books.done[b]:
-            if auto_reset:
-                _reset_env(p, w, books, obs, state, b)
-            else:
-                engine.idle(books, b)
-            continue
-        for i in range(n_agents):
-            if engine.begin(books, b, i, actions[b, i]):
-                _start(p, w, b, i, actions[b, i])
-        t = books.t[b]
-        discounted = undiscounted = 0.0
-        discount = 1.0
-        while True:
-            reward, terminated = _tick(p, w, books.status, b)
-            discounted += discount * reward
-            discount *= p.gamma
-            undiscounted += reward
-            t += 1
-            if engine.span_over(books, b, t, terminated, p.horizon):
-                break
-        engine.close_span(books, b, discounted, undiscounted, discount, t, terminated, p.horizon)
-        for i in range(n_agents):
-            if books.ready[b, i]:
-                _observe(p, w, b, i, obs[b, i])
-        _write_state(p, w, books.status, b, state[b])
-    return -1
+engine.register(Params, engine.Hooks(
+    reset_world=_reset_world, start=_start, tick=_tick, observe=_observe, write_state=_write_state,
+))
+reset = engine.reset
+step = engine.step
