@@ -33,6 +33,7 @@ import rerun as rr
 from twin.core import STATUS_NAMES, MacroEngine
 from twin.env import MacroParallelEnv
 from twin.registry import entry
+from twin.viz.observer import EngineObserver
 
 
 def drawer_for(env: MacroParallelEnv, control_every: int = 1):
@@ -49,7 +50,7 @@ def drawer_for(env: MacroParallelEnv, control_every: int = 1):
     return importlib.import_module(f"twin.viz.{domain_module}")
 
 
-class EpisodeRecorder:
+class EpisodeRecorder(EngineObserver):
     """Writes the episodes of one environment to a rerun recording file.
 
     ``every``: of the episodes run while attached, record the first and then every K-th (an environment
@@ -82,15 +83,6 @@ class EpisodeRecorder:
 
     def summary(self) -> str:
         return f"recorded {self.recorded} episode(s) to {self.path}"
-
-    def attach(self) -> None:
-        if self not in self.env.engine.observers:
-            self.env.engine.observers.append(self)
-
-    def detach(self) -> None:
-        if self in self.env.engine.observers:
-            self.env.engine.observers.remove(self)
-        self._follow_physics(False)
 
     def _follow_physics(self, on: bool) -> None:
         if hasattr(self.drawer, "attach"):

@@ -28,6 +28,8 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from twin.viz.observer import EngineObserver
+
 BACKENDS = ("egl", "osmesa")
 FORMATS = (".mp4", ".gif")
 FRAMING = 0.98  # camera distance over the one that just fits the walls (perspective leaves a margin anyway)
@@ -142,7 +144,7 @@ def _writer(path: Path, fps: float):
     return imageio.get_writer(path, format="GIF-PIL", mode="I", duration=1.0 / fps, loop=0)
 
 
-class VideoWriter:
+class VideoWriter(EngineObserver):
     """Frames of a twin environment's episodes, from the overhead camera, to ``.mp4`` or ``.gif`` as they come.
 
     ``control_every``: a frame every K control periods (plus one at each episode's start); ``every``: of
@@ -174,15 +176,6 @@ class VideoWriter:
         self._since = 0
 
     # -- engine observer and control listener ------------------------------------------------------
-
-    def attach(self) -> None:
-        if self not in self.env.engine.observers:
-            self.env.engine.observers.append(self)
-
-    def detach(self) -> None:
-        if self in self.env.engine.observers:
-            self.env.engine.observers.remove(self)
-        self._follow_physics(False)
 
     def _follow_physics(self, on: bool) -> None:
         listeners = self.domain.control_listeners
