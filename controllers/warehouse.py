@@ -51,6 +51,9 @@ class WarehouseLayout:
     table_geom: int = -1
 
 
+BERTH_REACH = 0.8  # m: how far beside an occupied waypoint a TurtleBot may stop instead
+
+
 # -- macro-action controllers -------------------------------------------------------------------
 
 import math  # noqa: E402
@@ -193,6 +196,7 @@ class WarehouseTeam:
         self.actions = [-1] * (m + 1)
         self.staged: list[tuple[ToolInfo, int]] = []  # (tool, slot), first staged first
         self.pass_target: int | None = None
+        self.goals: list[tuple[float, float] | None] = [None] * m  # where each TurtleBot's macro-action stops
         self._tool_bodies = np.array([t.body for t in layout.tools], dtype=int)
         self._tool_trees = np.array([m_.body_treeid[t.body] for t in layout.tools], dtype=int)
         self._tool_dofs = np.array([m_.jnt_dofadr[t.joint] for t in layout.tools], dtype=int)
@@ -284,15 +288,29 @@ class WarehouseTeam:
         lay = self.layout
         x, y, _ = bot.pose()
         if a < self.n_humans or a == self.n_humans:
-            target = lay.workshops[a] if a < self.n_humans else lay.wait_spot
+            target = self.berth(i, lay.workshops[a] if a < self.n_humans else lay.wait_spot)
+            self.goals[i] = target
             dist = math.dist((x, y), target)
             budget = self._seconds(10.0 + self.budget_factor * dist / bot.params.max_speed)
             return nav, (target[0], target[1], 0.05), budget
         spot = lay.table_spots[i]
+        self.goals[i] = spot
         dist = math.dist((x, y), spot)
         wait = self.go_tool_wait * self.tick_control
         budget = self._seconds(10.0 + self.budget_factor * dist / bot.params.max_speed) + wait
         return self.go_tools[i], (spot, wait), budget
+
+    def berth(self, i: int, point: tuple[float, float]) -> tuple[float, float]:
+        """Where TurtleBot i stops for a waypoint: the waypoint, or the nearest free point beside it.
+
+        Abstract TurtleBots may share a waypoint; physical ones cannot, so a
+        robot sent to a waypoint another robot occupies stops beside it (within
+        ``BERTH_REACH``) instead of failing at once."""
+        nav = self.navs[i]
+        others = list(nav.others())
+        if nav.planner.valid(point[0], point[1], others) or not nav.planner.valid(point[0], point[1]):
+            return point
+        return nav.planner.escape(point, others, reach=BERTH_REACH) or point
 
     def _fetch(self, a: int):
         nominal = self.tick_control

@@ -16,14 +16,17 @@ scripted policy, which reads those books — run unchanged on it.
   controller ends (succeeded / failed / timed out, the core's statuses).
 * Read from the physics each tick: TurtleBot poses (a TurtleBot's last
   waypoint is the target of its macro-action once it is within
-  ``AT_WAYPOINT`` of it), the tools in each basket, the staged tools (the
+  ``AT_WAYPOINT`` of where that macro-action stops: the waypoint, or the
+  free point beside it when another robot occupies it —
+  ``WarehouseTeam.berth``; abstract TurtleBots may share a waypoint), the tools in each basket, the staged tools (the
   team's staging list, tools that are still in their slot), the tools taken
   from the supply stacks (``found``), which TurtleBot stands beside the table
   (``team.at_spot``), the Fetch's progress (nominal ticks left of its
   macro-action).
 * Humans keep the abstract sub-task timers.  When a TurtleBot stands still at
   workshop i's waypoint with the tool human i needs next in its basket, the
-  human takes it: the tool is moved (``arena.move_tool``, logged in ``log``)
+  human takes it (also from a TurtleBot stopped beside the waypoint because
+  another one occupies it): the tool is moved (``arena.move_tool``, logged in ``log``)
   onto the floor behind the human, where it stays; reward ``delivery`` (plus
   ``late_delivery_penalty`` if the human was waiting).  A Pass-to-M that does
   not succeed costs ``failed_pass``; every tick costs ``step``.
@@ -84,7 +87,6 @@ class WarehouseTwin(Warehouse):
         self.table_spots = list(cfg.table_spots)
         self.starts = list(self.arena.layout.starts)
         self.fetch_position = tuple(cfg.fetch_position)
-        self.targets = [[*self.workshops, self.wait_spot, self.table_spots[i]] for i in range(self.n_tbs)]
         self.benches = [_bench(w, h) for w, h in zip(self.workshops, self.arena.layout.humans)]
         self.team: WarehouseTeam | None = None
         self.control_listeners: list = []
@@ -154,7 +156,8 @@ class WarehouseTwin(Warehouse):
             x, y, _ = bot.pose()
             self.tb_x[i], self.tb_y[i] = x, y
             a = self.tb_act[i]
-            if math.dist((x, y), self.targets[i][a]) < AT_WAYPOINT:
+            goal = team.goals[i]
+            if goal is not None and math.dist((x, y), goal) < AT_WAYPOINT:
                 self.tb_wp[i] = a
             go = team.go_tools[i]
             waiting = team.controllers[i] is go and go.status is Status.RUNNING and go.waiting
@@ -180,6 +183,9 @@ class WarehouseTwin(Warehouse):
         for h, point in enumerate(self.workshops):
             if math.dist((x, y), point) < AT_WAYPOINT:
                 return h
+        a, goal = self.tb_act[i], self.team.goals[i]
+        if a < self.n_humans and goal is not None and math.dist((x, y), goal) < AT_WAYPOINT:
+            return a  # stopped beside workshop a's waypoint, which another robot occupies
         return None
 
     def _deliveries(self) -> float:
