@@ -78,14 +78,22 @@ def preset(learner: str, name: str) -> Preset:
     return _load(path)
 
 
+# Options that change how a scenario runs, not which task it is: a preset written for the task still applies.
+RUN_OPTIONS = frozenset({"horizon", "calibration", "mobile", "arm", "timestep"})
+
+
 def matching_preset(learner: str, scenario: str, options: dict[str, Any]) -> Preset | None:
-    """The preset written for this scenario with these options (``horizon`` aside), if any."""
+    """The preset written for this scenario with these options (``RUN_OPTIONS`` aside), if any."""
     item = registry.entry(scenario)
-    wanted = registry.resolve_options(item, {k: v for k, v in options.items() if k != "horizon"})
+
+    def task(opts: dict[str, Any]) -> dict[str, Any]:
+        return registry.resolve_options(item, {k: v for k, v in opts.items() if k not in RUN_OPTIONS})
+
+    wanted = task(options)
     for p in presets(learner):
         if p.scenario != scenario:
             continue
-        own = registry.resolve_options(item, {k: v for k, v in p.scenario_options.items() if k != "horizon"})
+        own = task(p.scenario_options)
         if own == wanted:
             return p
     return None

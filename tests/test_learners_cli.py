@@ -113,5 +113,7 @@ def test_a_preset_is_chosen_by_scenario_and_options():
     assert matching_preset("mac_iaicc", "box-pushing", {"grid": 10}).name == "box-pushing-10"
     assert matching_preset("mac_cac", "box-pushing", {"grid": 10, "primitive": True}).name == "box-pushing-10-primitive"
     assert matching_preset("mac_iac", "box-pushing", {"grid": 30}) is None
+    # run options (a calibration, robot models) keep the task's preset
+    assert matching_preset("mac_iaicc", "warehouse-a", {"calibration": "cal.json", "mobile": "turtlebot2"}).name == "warehouse-a"
     with pytest.raises(PresetError, match="unknown setting"):
         build_configs("mac_cac", {"critic": "state"})
