@@ -1,6 +1,6 @@
 """Controller reliability and duration calibration of the warehouse macro-actions on the physics twin.
 
-Usage: python benchmarks/controller_reliability.py [--trials N] [--scenario ID] [--seed S] [--mobile NAME] [--arm NAME]
+Usage: python benchmarks/controller_reliability.py [--trials N] [--scenario ID] [--seed S] [--mobile NAME] [--arm NAME] [--timestep S]
 
 Randomised trials (issue 4 asks for >= 50 of each):
 
@@ -139,9 +139,11 @@ def main() -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--mobile", default=None)
     p.add_argument("--arm", default=None)
+    p.add_argument("--timestep", type=float, default=None, help="override [physics] timestep (s)")
     args = p.parse_args()
     rng = np.random.default_rng(args.seed)
-    a = arena.build(args.scenario, mobile=args.mobile, arm=args.arm)
+    overrides = {} if args.timestep is None else {"timestep": args.timestep}
+    a = arena.build(args.scenario, mobile=args.mobile, arm=args.arm, **overrides)
     results: dict[str, list] = defaultdict(list)
     failures: list[str] = []
     t0 = time.perf_counter()
@@ -149,7 +151,8 @@ def main() -> None:
     search_and_pass_trials(a, rng, args.trials, results, failures, do_pass=True)
     wall = time.perf_counter() - t0
     print(f"# controller reliability — {args.scenario}, mobile {a.mobile_spec.name}, arm {a.arm_spec.name}, "
-          f"{args.trials} trials each, seed {args.seed}, tick = {a.layout.tick_seconds} s, {wall:.0f} s wall")
+          f"{args.trials} trials each, seed {args.seed}, tick = {a.layout.tick_seconds} s, "
+          f"timestep = {a.model.opt.timestep} s, {wall:.0f} s wall")
     print("| macro-action | trials | success | mean ticks | sd | min | max |")
     print("|---|---|---|---|---|---|---|")
     for label in ("navigation", "Go-W", "Go-TR", "Go-Tool", "Search-Tool", "Pass-to-M"):
