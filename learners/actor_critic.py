@@ -21,6 +21,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from learners.base import load_networks_state, networks_state
 from learners.buffers import Transitions, lengths_mask, pad
 from learners.exploration import epsilon_soft_log_probs
 from learners.networks import FeedForwardNet, NetGroup, RecurrentNet
@@ -209,13 +210,7 @@ class ActorCriticLearner:
                 hard_update(target, source)
 
     def state_dict(self) -> dict[str, Any]:
-        return {
-            "modules": {k: m.state_dict() for k, m in self.modules.items()},
-            "optimizers": {k: o.state_dict() for k, o in self.optimizers.items()},
-        }
+        return networks_state(self.modules, self.optimizers)
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
-        for k, m in self.modules.items():
-            m.load_state_dict(state["modules"][k])
-        for k, o in self.optimizers.items():
-            o.load_state_dict(state["optimizers"][k])
+        load_networks_state(state, self.modules, self.optimizers)

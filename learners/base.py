@@ -62,3 +62,19 @@ class Learner(Protocol):
     def state_dict(self) -> dict[str, Any]: ...
 
     def load_state_dict(self, state: dict[str, Any]) -> None: ...
+
+
+def networks_state(modules: dict[str, Any], optimizers: dict[str, Any]) -> dict[str, Any]:
+    """The checkpointable part every learner has: its networks and their optimizers, by name."""
+    return {
+        "modules": {k: m.state_dict() for k, m in modules.items()},
+        "optimizers": {k: o.state_dict() for k, o in optimizers.items()},
+    }
+
+
+def load_networks_state(state: dict[str, Any], modules: dict[str, Any], optimizers: dict[str, Any]) -> None:
+    """Restore what :func:`networks_state` saved into the same named networks and optimizers."""
+    for k, m in modules.items():
+        m.load_state_dict(state["modules"][k])
+    for k, o in optimizers.items():
+        o.load_state_dict(state["optimizers"][k])

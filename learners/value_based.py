@@ -27,6 +27,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from learners.base import load_networks_state, networks_state
 from learners.buffers import Episode, Transitions, episode_from_state, episode_state
 from learners.exploration import LinearSchedule
 from learners.targets import crossed, hard_update
@@ -239,18 +240,14 @@ class ValueBasedLearner:
 
     def state_dict(self) -> dict[str, Any]:
         return {
-            "modules": {k: m.state_dict() for k, m in self.modules.items()},
-            "optimizers": {k: o.state_dict() for k, o in self.optimizers.items()},
+            **networks_state(self.modules, self.optimizers),
             "counters": dict(self.counters),
             "rng": self.rng.bit_generator.state,
             "replays": {k: r.state_dict() for k, r in self.replays.items()},
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
-        for k, m in self.modules.items():
-            m.load_state_dict(state["modules"][k])
-        for k, o in self.optimizers.items():
-            o.load_state_dict(state["optimizers"][k])
+        load_networks_state(state, self.modules, self.optimizers)
         self.counters = dict(state["counters"])
         self.rng.bit_generator.state = state["rng"]
         for k, r in self.replays.items():
