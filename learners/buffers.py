@@ -15,7 +15,9 @@ rewards from ticks; the squeezing only *selects* the core's quantities:
   the joint duration.
 * **Mac-IAICC** (Fig. "Mac-IAICC squeezing"): agent ``i``'s Mac-CERTs, but
   expressed as indices into the joint sequence, because its centralized critic
-  reads every joint decision point while its TD errors exist only at ``i``'s.
+  reads every joint decision point while its TD errors exist only at ``i``'s —
+  and only where ``i``'s macro-action terminated: a last macro-action that the
+  episode's end cut off (:attr:`Episode.cut`) is dropped, as the reference does.
 
 Since transition boundaries are decision-point indices, one representation
 (:class:`Transitions`: ``start``/``end`` indices plus reward and duration)
@@ -30,7 +32,7 @@ from typing import Sequence
 import numpy as np
 import torch
 
-from twin.core import Decision
+from twin.core import RUNNING, Decision
 
 
 @dataclass
@@ -50,6 +52,7 @@ class Episode:
     terminated: bool
     truncated: bool
     gamma: float
+    cut: np.ndarray              # (n,) bool: agent's last macro-action was still running when the episode ended
     slot: int = 0                # the environment slot that ran it (which behaviour policy, for some learners)
     # squeezed transitions, computed once: a replayed episode is squeezed every time it is sampled
     squeezed: dict = field(default_factory=dict, repr=False, compare=False)
@@ -103,6 +106,7 @@ class EpisodeRecorder:
             terminated=bool(last.terminated),
             truncated=bool(last.truncated),
             gamma=self.gamma,
+            cut=np.array([s == RUNNING for s in last.status], dtype=bool),
             slot=self.slot,
         )
 
@@ -185,8 +189,28 @@ class IndividualCentralized:
     joint_length: int
 
 
+def terminated_mac_certs(episode: Episode, agent: int) -> Transitions:
+    """Agent ``agent``'s Mac-CERTs over the macro-actions that terminated.
+
+    The end of an episode cuts every running macro-action short (the task was
+    done by a teammate, or the horizon came).  The reference's squeezing keeps
+    a transition only where the agent's macro-action is done, so such a last
+    macro-action yields no TD error and no policy gradient, and the transition
+    before it is bootstrapped (it did not end the task).
+    """
+    key = ("terminated_mac_certs", agent)
+    if key not in episode.squeezed:
+        t = mac_certs(episode, agent)
+        if episode.cut[agent]:
+            keep = slice(0, len(t) - 1)
+            t = Transitions(start=t.start[keep], end=t.end[keep], action=t.action[keep], reward=t.reward[keep],
+                            duration=t.duration[keep], start_tick=t.start_tick[keep], terminal=False)
+        episode.squeezed[key] = t
+    return episode.squeezed[key]
+
+
 def mac_iaicc(episode: Episode, agent: int) -> IndividualCentralized:
-    return IndividualCentralized(mac_certs(episode, agent), episode.length + 1)
+    return IndividualCentralized(terminated_mac_certs(episode, agent), episode.length + 1)
 
 
 def joint_observations(episode: Episode) -> np.ndarray:
@@ -229,4 +253,5 @@ def episode_state(episode: Episode) -> dict:
 def episode_from_state(state: dict) -> Episode:
     fields = {k: ([o.numpy() for o in v] if k == "obs" else v.numpy() if isinstance(v, torch.Tensor) else v)
               for k, v in state.items()}
+    fields.setdefault("cut", np.zeros(fields["ready"].shape[1], dtype=bool))   # checkpoints from before it was kept
     return Episode(**fields)

@@ -4,7 +4,9 @@ Each agent ``i`` has a decentralized policy ``Psi_{theta_i}(m_i | h_i)`` and its
 own centralized critic ``V_{w_i}(x)``.  The history critic's recurrent layer
 reads the joint macro-observation at *every* joint decision point (any agent
 ready), but its TD errors — and the policy updates — exist only where agent
-``i``'s own macro-action ends, with ``i``'s cumulative reward:
+``i``'s own macro-action ends, with ``i``'s cumulative reward (a macro-action
+that the episode's end cuts off never ended, so it is left out, as in the
+reference; :func:`learners.buffers.terminated_mac_certs`):
 
     y   = r^c_i + gamma^tau_i V_{w_i^-}(x')       x, x' at i's consecutive decision points
     L   = (y - V_{w_i}(x))^2                       only over i's transitions
