@@ -129,14 +129,16 @@ def critic_step(
     decision point its transitions refer to; ``batches[g].start``/``end``
     index into its second axis.  The critics run together (:class:`NetGroup`).
     """
+    # critics and target critics read the same inputs: one forward runs them all (targets build no gradient)
+    outputs = NetGroup(list(critics) + list(targets))(list(inputs) * 2)
     with torch.no_grad():
         returns = []
-        for next_values, batch in zip(NetGroup(targets)(inputs), batches):
+        for next_values, batch in zip(outputs[len(critics):], batches):
             next_value = _at(next_values.squeeze(-1), batch.end) * batch.not_done
             returns.append(td_targets(batch.reward, batch.discount, next_value, batch.mask, config.n_step,
                                       config.td_lambda))
     losses = []
-    for values, batch, G in zip(NetGroup(critics)(inputs), batches, returns):
+    for values, batch, G in zip(outputs[:len(critics)], batches, returns):
         value = _at(values.squeeze(-1), batch.start)
         losses.append(((G - value) ** 2 * batch.mask).sum() / batch.mask.sum())
     optimize(optimizers, losses, critics, config.grad_clip_norm)
@@ -198,6 +200,7 @@ class ActorCriticLearner:
 
     def _critic(self, name: str, net: nn.Module, target: nn.Module) -> tuple[nn.Module, nn.Module]:
         hard_update(target, net)
+        target.requires_grad_(False)   # bootstrap values only
         self.modules[name] = net
         self.modules[f"{name}_target"] = target
         self.optimizers[name] = torch.optim.Adam(net.parameters(), lr=self.config.critic_lr)

@@ -58,8 +58,8 @@ class MacCenQ(ValueBasedLearner):
     def train_step(self, beta: float) -> dict[str, float]:
         episodes, windows = self.sample()
         h, batch, allowed, _ = centralized_batch(episodes, windows, self.spec, self.config.conditional)
-        q_target_next = self.modules["q_target"](h)[:, 1:]
-        return {"q_loss": self._optimize("q", double_q_loss(self.q_net(h), q_target_next, batch, allowed, beta))}
+        (q,), (q_target,) = self.q_values(["q"], [h])
+        return {"q_loss": self._optimize("q", double_q_loss(q, q_target[:, 1:], batch, allowed, beta))}
 
 
 def centralized_batch(episodes: list[Episode], windows: list[Window], spec: EnvSpec, conditional: bool):

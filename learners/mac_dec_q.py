@@ -19,7 +19,7 @@ from learners.actor_critic import TransitionBatch
 from learners.actors import DecentralizedController, greedy_head
 from learners.base import EnvSpec
 from learners.buffers import mac_certs, pad
-from learners.networks import NetGroup, RecurrentNet
+from learners.networks import RecurrentNet
 from learners.value_based import QConfig, ValueBasedLearner, double_q_loss, within
 
 
@@ -46,9 +46,9 @@ class MacDecQ(ValueBasedLearner):
             batches.append(TransitionBatch.of(transitions, self.spec.gamma))
             points = [np.append(t.start, t.end[-1:]) for t in transitions]
             histories.append(pad([ep.obs[i][p] for ep, p in zip(episodes, points)]))
-        # the agents' networks run together (NetGroup); each learns from its own loss
+        # the agents' networks (and their target networks) run together; each learns from its own loss
         names = [f"q_{i}" for i in range(self.spec.n_agents)]
-        q_target = NetGroup([self.modules[f"{name}_target"] for name in names])(histories)
-        losses = [double_q_loss(q, q_next[:, 1:], batch, None, beta)
-                  for q, q_next, batch in zip(NetGroup(self.q_nets)(histories), q_target, batches)]
+        q, q_target = self.q_values(names, histories)
+        losses = [double_q_loss(q_i, q_next[:, 1:], batch, None, beta)
+                  for q_i, q_next, batch in zip(q, q_target, batches)]
         return {f"q_loss_{i}": v for i, v in enumerate(self._optimize_each(names, losses))}

@@ -27,7 +27,7 @@ from learners.actors import CentralizedController, DecentralizedController, cond
 from learners.base import EnvSpec
 from learners.buffers import Episode, Transitions, mac_certs, pad
 from learners.mac_cen_q import centralized_batch
-from learners.networks import NetGroup, RecurrentNet
+from learners.networks import RecurrentNet
 from learners.value_based import QConfig, ValueBasedLearner, Window, double_q_loss, within
 
 
@@ -79,8 +79,8 @@ class MacDecDDRQN(ValueBasedLearner):
     def train_centralized(self, episodes: list[Episode], windows: list[Window]) -> dict[str, float]:
         """The Mac-Cen-Q step (no hysteresis on the centralized Q)."""
         h, batch, allowed, _ = centralized_batch(episodes, windows, self.spec, self.config.conditional)
-        q_target_next = self.modules["cen_q_target"](h)[:, 1:]
-        return {"cen_q_loss": self._optimize("cen_q", double_q_loss(self.cen_q(h), q_target_next, batch, allowed, 1.0))}
+        (q,), (q_target,) = self.q_values(["cen_q"], [h])
+        return {"cen_q_loss": self._optimize("cen_q", double_q_loss(q, q_target[:, 1:], batch, allowed, 1.0))}
 
     def train_decentralized(self, episodes: list[Episode], windows: list[Window], beta: float) -> dict[str, float]:
         # the centralized Q over each window's joint history (an agent's transition ending in the
@@ -96,12 +96,11 @@ class MacDecDDRQN(ValueBasedLearner):
             next_actions.append(self._centralized_choice(cen_q, episodes, first, transitions, i))
             points = [np.append(t.start, t.end[-1:]) for t in transitions]
             histories.append(pad([ep.obs[i][p] for ep, p in zip(episodes, points)]))
-        # the agents' networks run together (NetGroup); each learns from its own loss
+        # the agents' networks (and their target networks) run together; each learns from its own loss
         names = [f"q_{i}" for i in range(self.spec.n_agents)]
-        q_target = NetGroup([self.modules[f"{name}_target"] for name in names])(histories)
-        losses = [double_q_loss(q, q_next[:, 1:], batch, None, beta, next_action)
-                  for q, q_next, batch, next_action in zip(NetGroup(self.dec_q)(histories), q_target, batches,
-                                                           next_actions)]
+        q, q_target = self.q_values(names, histories)
+        losses = [double_q_loss(q_i, q_next[:, 1:], batch, None, beta, next_action)
+                  for q_i, q_next, batch, next_action in zip(q, q_target, batches, next_actions)]
         return {f"q_loss_{i}": v for i, v in enumerate(self._optimize_each(names, losses))}
 
     def _centralized_choice(self, cen_q: torch.Tensor, episodes: list[Episode], first: list[int],

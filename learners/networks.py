@@ -18,6 +18,8 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from learners.gru import stacked_gru
+
 
 def _linear(n_in: int, n_out: int, activation: str = "leaky_relu") -> nn.Linear:
     layer = nn.Linear(n_in, n_out)
@@ -44,9 +46,9 @@ class RecurrentNet(nn.Module):
         self.out = _linear(mlp[1], n_out, "linear")
 
     def forward(self, x: torch.Tensor, memory: torch.Tensor | None = None) -> torch.Tensor:
-        """``x``: (batch, length, n_in) → outputs (batch, length, n_out), from an empty memory."""
+        """``x``: (batch, length, n_in) → outputs (batch, length, n_out), from ``memory`` (batch, gru) or an empty one."""
         x = F.leaky_relu(self.fc2(F.leaky_relu(self.fc1(x))))
-        x, _ = self.gru(x, None if memory is None else memory.unsqueeze(0))
+        x = stacked_gru(x.unsqueeze(0), [self.gru], None if memory is None else memory.unsqueeze(0))[0]
         return self.out(F.leaky_relu(self.fc3(x)))
 
     def initial_memory(self, rows: int) -> np.ndarray:
@@ -156,7 +158,7 @@ class FeedForwardNet(nn.Module):
 
 
 class NetGroup:
-    """Several networks of one layout run as one: stacked layers (batched matmuls) and one block-diagonal GRU.
+    """Several networks of one layout run as one: stacked layers (batched matmuls) and stacked GRUs.
 
     The actor-critic learners keep one network per agent, each with its own
     optimizer; on CPU their small forwards and backwards cost mostly per-call
@@ -175,14 +177,12 @@ class NetGroup:
 
     def __call__(self, inputs: Sequence[torch.Tensor]) -> list[torch.Tensor]:
         """``inputs[g]`` (batch, length_g, n_in_g) → ``outputs[g]`` (batch, length_g, n_out_g)."""
-        if len(self.nets) == 1:
-            return [self.nets[0](inputs[0])]
         lengths = [x.shape[1] for x in inputs]
         x = torch.stack([_pad_to(x, max(lengths), max(n.n_in for n in self.nets)) for x in inputs])  # (G, B, L, F)
         if isinstance(self.nets[0], RecurrentNet):
             x = F.leaky_relu(_grouped_linear(x, [n.fc1 for n in self.nets]))
             x = F.leaky_relu(_grouped_linear(x, [n.fc2 for n in self.nets]))
-            x = _grouped_gru(x, [n.gru for n in self.nets])
+            x = stacked_gru(x, [n.gru for n in self.nets])
             x = F.leaky_relu(_grouped_linear(x, [n.fc3 for n in self.nets]))
         else:
             for name in ("fc1", "fc2", "middle", "fc3"):
@@ -192,35 +192,18 @@ class NetGroup:
 
 
 def _pad_to(x: torch.Tensor, length: int, width: int) -> torch.Tensor:
+    if x.shape[1] == length and x.shape[-1] == width:
+        return x
     return F.pad(x, (0, width - x.shape[-1], 0, length - x.shape[1]))
 
 
 def _grouped_linear(x: torch.Tensor, layers: Sequence[nn.Linear]) -> torch.Tensor:
     """(G, B, L, n_in) through layer g for group g; narrower layers are zero-padded to the widest."""
     n_in, n_out = max(l.in_features for l in layers), max(l.out_features for l in layers)
-    weight = torch.stack([F.pad(l.weight, (0, n_in - l.in_features, 0, n_out - l.out_features)) for l in layers])
-    bias = torch.stack([F.pad(l.bias, (0, n_out - l.out_features)) for l in layers])
+    weight = torch.stack([l.weight if l.weight.shape == (n_out, n_in) else
+                          F.pad(l.weight, (0, n_in - l.in_features, 0, n_out - l.out_features)) for l in layers])
+    bias = torch.stack([l.bias if l.out_features == n_out else F.pad(l.bias, (0, n_out - l.out_features))
+                        for l in layers])
     G, B, L, _ = x.shape
     y = torch.baddbmm(bias.unsqueeze(1), x[..., :n_in].reshape(G, B * L, n_in), weight.transpose(1, 2))
     return y.view(G, B, L, n_out)
-
-
-def _grouped_gru(x: torch.Tensor, grus: Sequence[nn.GRU]) -> torch.Tensor:
-    """(G, B, L, n_in) through GRU g for group g, as one GRU with block-diagonal weights (from zero memory)."""
-    G, B, L, n_in = x.shape
-    H = grus[0].hidden_size
-    if any(g.hidden_size != H or g.input_size != n_in for g in grus):
-        raise ValueError("grouped GRUs need equal input and hidden sizes")
-
-    def gates(weights: list[torch.Tensor]) -> torch.Tensor:   # rows r, z, n of every group, block-diagonal
-        return torch.cat([torch.block_diag(*[w[k * H:(k + 1) * H] for w in weights]) for k in range(3)])
-
-    def gate_biases(biases: list[torch.Tensor]) -> torch.Tensor:
-        return torch.cat([torch.cat([b[k * H:(k + 1) * H] for b in biases]) for k in range(3)])
-
-    params = [gates([g.weight_ih_l0 for g in grus]), gates([g.weight_hh_l0 for g in grus]),
-              gate_biases([g.bias_ih_l0 for g in grus]), gate_biases([g.bias_hh_l0 for g in grus])]
-    flat = x.permute(1, 2, 0, 3).reshape(B, L, G * n_in)
-    memory = torch.zeros(1, B, G * H, dtype=x.dtype)
-    out, _ = torch.gru(flat, memory, params, True, 1, 0.0, grus[0].training, False, True)
-    return out.view(B, L, G, H).permute(2, 0, 1, 3)

@@ -30,6 +30,7 @@ from torch import nn
 from learners.base import load_networks_state, networks_state
 from learners.buffers import Episode, Transitions, episode_from_state, episode_state
 from learners.exploration import LinearSchedule
+from learners.networks import NetGroup
 from learners.targets import crossed, hard_update
 
 
@@ -187,6 +188,16 @@ class ValueBasedLearner:
         self.optimizers[name] = torch.optim.Adam(net.parameters(), lr=self.config.lr)
         self.targets.append((target, net))
         return net
+
+    def q_values(self, names: list[str], inputs: list[torch.Tensor]) -> tuple[list[torch.Tensor], list[torch.Tensor]]:
+        """The named Q-networks' and their target networks' outputs on ``inputs[k]`` for network ``k``.
+
+        Online and target networks read the same histories, so they run as one
+        group (:class:`NetGroup`: one pass over time for all of them).
+        """
+        nets = [self.modules[n] for n in names] + [self.modules[f"{n}_target"] for n in names]
+        outputs = NetGroup(nets)(list(inputs) * 2)
+        return outputs[:len(names)], outputs[len(names):]
 
     def _optimize(self, name: str, loss: torch.Tensor) -> float:
         return self._optimize_each([name], [loss])[0]
