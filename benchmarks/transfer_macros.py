@@ -1,6 +1,6 @@
 """Which macro-actions make a learned policy's transfer gap: its macro-actions on the abstract scenario and the twin.
 
-Usage: python benchmarks/transfer_macros.py CHECKPOINT [CHECKPOINT ...] [--episodes N] [--seed S]
+Usage: python benchmarks/transfer_macros.py CHECKPOINT [CHECKPOINT ...] [--episodes N] [--seed S] [--passes]
 
 Each checkpoint's greedy policy plays the same N seeds as ``benchmarks/transfer.py``
 on the scenario it was trained on and on its physics twin.  Per macro-action
@@ -9,11 +9,20 @@ often the policy ran it per episode, its mean duration in ticks and its success
 rate on each fidelity — the same statistics ``twin calibrate`` records for the
 scripted team, but for the macro-actions this policy actually chooses, so a
 gap can be traced to the macro-actions whose timing or outcome changed.
+
+``--passes`` also follows every Pass-to-M on the twin (:class:`PassProbe`):
+whether the abstract precondition held (TurtleBot i waiting at its table spot
+on the pass's first and last tick, read from the twin's books as the abstract
+domain reads its own), the twin's outcome, and for the failures where the
+TurtleBot stood (distance of its basket from the hand-over spot, speed) and
+the controller's reason — so a failure can be told apart as the policy's (the
+abstract pass would have failed too) or the controller's.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import re
 import statistics
 import sys
@@ -29,8 +38,91 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from learners.runner import episode_seed, load_policy  # noqa: E402
 from twin.calibration import MacroStats, family  # noqa: E402
 from twin.core import RUNNING, SUCCEEDED  # noqa: E402
+from controllers.protocol import Status  # noqa: E402
 
 TRANSFER_STREAM = 3   # the seeds benchmarks/transfer.py evaluates on
+
+
+class PassProbe:
+    """An engine observer that records, per Pass-to-M on the twin, its precondition and outcome."""
+
+    def __init__(self) -> None:
+        self.records: list[dict] = []
+        self.current: dict | None = None
+
+    def episode_started(self, engine) -> None:
+        self.current = None
+
+    def macro_started(self, engine, agent: int) -> None:
+        d = engine.domain
+        if agent == d.fetch and d.pass_offset <= d.f_act < d.search_offset:
+            i = d.f_act - d.pass_offset
+            self.current = {"i": i, "staged": len(d.team.staged), "ticks": 0, "basket": sum(d.team.basket_counts(i)),
+                            "log_from": len(d.team.log)}
+        elif agent == d.fetch:
+            self.current = None
+
+    def _where(self, d, i: int) -> dict:
+        team = d.team
+        bot = team.bots[i]
+        pos, _ = bot.basket_frame()
+        v, w = bot.speed()
+        go = team.go_tools[i]
+        if d.status[i] == RUNNING or not self.current.get("prev_waiting"):
+            waiting = d._waiting(i)
+        else:  # its Go-Tool ended on this tick (released by the pass, or timed out): it was waiting until now
+            waiting = d.tb_act[i] == d.go_tool and d.tb_wp[i] == d.table_index
+        return {"waiting": waiting, "at_spot": team.at_spot(i),
+                "basket_from_spot": math.dist(pos[:2], d.table_spots[i]), "v": v, "w": w,
+                "go_tool": team.controllers[i] is go and go.status is Status.RUNNING,
+                "docked": go.waiting, "macro": d.action_names[i][d.tb_act[i]]}
+
+    def after_tick(self, engine, reward: float) -> None:
+        rec = self.current
+        if rec is None:
+            return
+        d = engine.domain
+        rec["ticks"] += 1
+        if rec["ticks"] == 1:
+            rec["start"] = self._where(d, rec["i"])
+        if d.status[d.fetch] != RUNNING or engine.done:
+            rec["end"] = self._where(d, rec["i"])
+        rec["prev_waiting"] = d._waiting(rec["i"])
+        if "end" in rec:
+            rec["ok"] = d.status[d.fetch] == SUCCEEDED
+            rec["cut"] = d.status[d.fetch] == RUNNING
+            rec["reason"] = d.team.reason(d.fetch)
+            rec["log"] = [line for line in d.team.log[rec["log_from"]:] if line.startswith("release refused")][-1:]
+            self.records.append(rec)
+            self.current = None
+
+
+def pass_report(records: list[dict], episodes: int) -> None:
+    """Twin passes by (abstract precondition, twin outcome), and the failures' circumstances."""
+    done = [r for r in records if not r["cut"]]
+    print(f"\nPass-to-M on the twin: {len(done)} finished ({len(done) / episodes:.1f} per episode), "
+          f"mean {statistics.fmean(r['ticks'] for r in done) if done else 0:.2f} ticks")
+    table = Counter((r["start"]["waiting"] and r["end"]["waiting"], r["ok"], r["staged"] > 0) for r in done)
+    print("| abstract precondition | twin outcome | tool staged | count | mean ticks |")
+    print("|---|---|---|---|---|")
+    for (pre, ok, staged), n in sorted(table.items()):
+        ticks = statistics.fmean(r["ticks"] for r in done if (r["start"]["waiting"] and r["end"]["waiting"], r["ok"],
+                                                              r["staged"] > 0) == (pre, ok, staged))
+        print(f"| {'holds' if pre else 'fails'} | {'succeeded' if ok else 'failed'} | {staged} | {n} | {ticks:.2f} |")
+    for i in sorted({r["i"] for r in done}):
+        ticks = Counter(r["ticks"] for r in done if r["i"] == i and r["ok"] and r["staged"])
+        print(f"succeeded passes of a tool to TurtleBot {i}, ticks: {dict(sorted(ticks.items()))}")
+    print("\npasses that failed or that the abstract domain would have failed "
+          "(start -> end: waiting / at spot / basket-to-spot m / TurtleBot macro):")
+    for r in done:
+        if r["ok"] and r["start"]["waiting"] and r["end"]["waiting"]:
+            continue
+        s, e = r["start"], r["end"]
+        print(f"  {'succeeded' if r['ok'] else 'failed'}: pass to {r['i']} ({r['ticks']} ticks, staged {r['staged']}, "
+              f"basket {r['basket']}): "
+              f"{s['waiting']}/{s['at_spot']}/{s['basket_from_spot']:.2f}/{s['macro']}{'(docked)' if s['docked'] else ''}"
+              f" -> {e['waiting']}/{e['at_spot']}/{e['basket_from_spot']:.2f}/{e['macro']}"
+              f"{'(docked)' if e['docked'] else ''} v={e['v']:.2f}: {re.sub(r'[(].*', '', r['reason'])} {r['log']}")
 
 
 def macro_stats(env, controller, seeds: list[int], label: str,
@@ -73,6 +165,7 @@ def main() -> None:
     p.add_argument("checkpoints", nargs="+", type=Path)
     p.add_argument("--episodes", type=int, default=20)
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--passes", action="store_true", help="follow every Pass-to-M on the twin (precondition, outcome)")
     args = p.parse_args()
     torch.set_num_threads(1)
     seeds = [episode_seed(args.seed, TRANSFER_STREAM, j) for j in range(args.episodes)]
@@ -81,7 +174,11 @@ def main() -> None:
         reasons: Counter = Counter()
         abstract, abstract_returns = macro_stats(policy.make_trained_env(), policy.controller, seeds, "abstract",
                                                  Counter())
-        physics, physics_returns = macro_stats(policy.make_env(), policy.controller, seeds, "physics", reasons)
+        twin_env = policy.make_env()
+        probe = PassProbe()
+        if args.passes:
+            twin_env.engine.observers.append(probe)
+        physics, physics_returns = macro_stats(twin_env, policy.controller, seeds, "physics", reasons)
         print(f"\n{ckpt}: {policy.learner}, {policy.episodes} training episodes on {policy.trained_on['id']} "
               f"{policy.trained_on.get('options') or ''}; {args.episodes} greedy episodes, return "
               f"{statistics.fmean(abstract_returns):.1f} abstract, {statistics.fmean(physics_returns):.1f} twin")
@@ -94,6 +191,8 @@ def main() -> None:
         print("\ntwin failures per episode, by controller reason:")
         for (name, reason), count in reasons.most_common(8):
             print(f"  {count / args.episodes:6.1f}  {name}: {reason or '(no reason given)'}")
+        if args.passes:
+            pass_report(probe.records, args.episodes)
 
 
 if __name__ == "__main__":

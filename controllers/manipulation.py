@@ -13,8 +13,11 @@
   close until both pads touch the tool — then a weld may assist —, lift, carry
   over the place, lower, check the release guard, release, retract, home).  A
   release guard that fails puts the tool back at the fallback place instead
-  and ends ``failed``; so does a missed grasp.  An unreachable target ends
-  ``failed`` when the IK cannot get the end effector there.
+  and ends ``failed``; so does an approach check that turns false while the
+  tool is carried to the place or lowered (the robot below drove off), and so
+  does a move that cannot be finished with the tool in the hand.  A missed
+  grasp ends ``failed``.  An unreachable target ends ``failed`` when the IK
+  cannot get the end effector there.
 
 All poses are world poses.  End-effector convention (the robot registry's):
 the site's x axis is the approach direction, its y axis the closing direction;
@@ -295,9 +298,11 @@ class PickPlace:
     place: Place | Callable[[], Place]
     release_ok: Callable[[], bool] | None = None
     fallback: Place | None = None  # where to put the tool back when the guard says no
-    approach_ok: Callable[[], bool] | None = None  # checked before carrying: is there anything to place into?
+    # is there anything to place into?  Checked before carrying, then on every step until the release
+    approach_ok: Callable[[], bool] | None = None
     carry_height: float = 1.1
     home_after: bool = False  # return to the home posture at the end (else stay above the place)
+    speed: float = 1.0  # scale of the Cartesian speeds for this goal's moves
 
 
 # -- the controller -------------------------------------------------------------------------------
@@ -355,6 +360,9 @@ class Manipulator(Controller):
         self.ref = (pos, _quat(rot))
         self.segment = None
         self.log = []
+        self.speed = goal.speed if isinstance(goal, PickPlace) else 1.0
+        self.watching = False  # approach_ok is watched from the carry to the place until the release
+        self.putting_back = False
         if isinstance(goal, Home):
             self.phases = [("home",)]
         elif isinstance(goal, Reach):
@@ -371,6 +379,8 @@ class Manipulator(Controller):
 
     def _step(self) -> Status:
         self._servo()
+        if self.watching and not self.goal.approach_ok():
+            self._put_back("nothing to release into any more")
         while self.phases:
             phase = self.phases[0]
             result = getattr(self, "_phase_" + phase[0])(*phase[1:])
@@ -427,7 +437,8 @@ class Manipulator(Controller):
         arc = abs(wrap(c1[1] - c0[1])) * max(c0[0], c1[0])
         dist = max(float(np.linalg.norm(pos - p0)), math.hypot(arc, c1[0] - c0[0], c1[2] - c0[2]))
         ang = _rot_error(_mat(q0), rot)
-        duration = max(self.min_segment, dist / (self.linear_speed * speed_scale), ang / self.angular_speed)
+        duration = max(self.min_segment, dist / (self.linear_speed * speed_scale * self.speed),
+                       ang / (self.angular_speed * self.speed))
         self.segment = {"p0": p0, "q0": q0, "p1": pos, "q1": q1, "T": duration, "t": 0.0, "c0": c0, "c1": c1,
                         "base": base, "polar": arc > 0.05}
 
@@ -581,12 +592,15 @@ class Manipulator(Controller):
         if tool is None:
             return self._abort("place: no tool in the gripper")
         if place is None:
-            if goal.approach_ok is not None and goal.fallback is not None and not goal.approach_ok():
-                self.log.append("nothing to place into: putting the tool back")
-                self.outcome = Status.FAILED
-                self.reason = "nothing to release into at the place: the tool was put back"
-                self.phases[1:1] = [("place", goal.fallback, True)]
-                return True
+            if goal.approach_ok is not None and goal.fallback is not None:
+                if not goal.approach_ok():
+                    self.log.append("nothing to place into: putting the tool back")
+                    self.outcome = Status.FAILED
+                    self.reason = "nothing to release into at the place: the tool was put back"
+                    self.putting_back = True
+                    self.phases[1:1] = [("place", goal.fallback, True)]
+                    return True
+                self.watching = True
             place = goal.place() if callable(goal.place) else goal.place
         d = self.arm.data
         p_ee, r_ee = self.arm.ee_pose()
@@ -621,7 +635,7 @@ class Manipulator(Controller):
         above = ee_target + np.array([0.0, 0.0, self.approach])
         carry = np.array([ee_target[0], ee_target[1], max(goal.carry_height, above[2])])
         self.phases[1:1] = [
-            *self._transit(above, rot, goal.carry_height, "over the place"),
+            *self._transit(above, rot, goal.carry_height, "over the place", lowered_next=True),
             ("move", ee_target, rot, max(self.tolerance, place.tolerance), "lower", 0.4),
             ("guard", failing),
         ]
@@ -636,32 +650,28 @@ class Manipulator(Controller):
             if self.segment["t"] < self.guard_patience:  # e.g. the robot below is still settling: look again
                 return None
             self.segment = None
-            self.log.append("release guard refused: putting the tool back")
             if goal.fallback is None:
                 return self._abort("release refused and no place to put the tool back", keep_tool=True)
-            self.outcome = Status.FAILED
-            self.reason = "release refused (nothing to release into): the tool was put back"
-            p_ee, r_ee = self.arm.ee_pose()
-            self.phases[1:1] = [
-                ("move", p_ee + np.array([0.0, 0.0, self.approach]), r_ee, 0.02, "lift back"),
-                ("place", goal.fallback, True),
-            ]
-            return True
+            self._put_back("release refused (nothing to release into)")
+            return None
         self.segment = None
+        self.watching = False
         p_ee, r_ee = self.arm.ee_pose()
         self.phases[1:1] = [
             ("release",),
             ("grip", self.arm.params.gripper_open, 0.25),
-            ("move", np.array([p_ee[0], p_ee[1], max(p_ee[2] + self.retract, min(goal.carry_height, p_ee[2] + 0.5))]),
-             r_ee, 0.03, "retract", 1.5),
+            ("move", p_ee + np.array([0.0, 0.0, self.retract]), r_ee, 0.03, "retract", 1.5),
             *([("home",)] if self.goal.home_after else []),
         ]
         return True
 
     # -- helpers ----------------------------------------------------------------------------------
 
-    def _transit(self, target: np.ndarray, rot: np.ndarray, carry_height: float, what: str) -> list[tuple]:
-        """Waypoints to ``target``: up to the carry height, across (around the base), down."""
+    def _transit(self, target: np.ndarray, rot: np.ndarray, carry_height: float, what: str,
+                 lowered_next: bool = False) -> list[tuple]:
+        """Waypoints to ``target``: up to the carry height, across (around the base), down.
+
+        ``lowered_next``: a precise move down follows, so a long way down ends at ``target`` itself, loosely."""
         p_now, _ = self.arm.ee_pose()
         if self.segment is None and self.phases and self.phases[0][0] == "move":
             p_now = self.phases[0][1]
@@ -672,6 +682,8 @@ class Manipulator(Controller):
         if far:
             out.append(("move", np.array([target[0], target[1], max(carry_height, target[2])]), rot, 0.02, what + " (across)"))
         if target[2] < carry_height - 0.25:
+            if lowered_next:
+                return out + [("move", target, rot, 0.02, what + " (down)", 1.5)]
             out.append(("move", target + np.array([0.0, 0.0, 0.1]), rot, 0.02, what + " (down)", 1.5))
         out.append(("move", target, rot, 0.01, what))
         return out
@@ -682,12 +694,34 @@ class Manipulator(Controller):
         base, _ = self.arm.base_pose()
         return float(np.linalg.norm(np.asarray(pos)[:2] - base[:2])) <= self.reach
 
+    def _put_back(self, why: str) -> None:
+        """Give up the place with the tool in the hand: lift, carry it back to the fallback place, end ``failed``."""
+        self.log.append(why + ": putting the tool back")
+        self.outcome = Status.FAILED
+        self.reason = why + ": the tool was put back"
+        self.watching = False
+        self.putting_back = True
+        p_ee, r_ee = self.arm.ee_pose()
+        self.segment = None
+        self.ref = (p_ee, _quat(r_ee))
+        self.phases[:] = [
+            ("move", p_ee + np.array([0.0, 0.0, self.approach]), r_ee, 0.02, "lift back"),
+            ("place", self.goal.fallback, True),
+        ]
+
     def _abort(self, reason: str, keep_tool: bool = False) -> Status | bool:
-        """Fail: open (unless holding over nothing), retract up and home, then end ``failed``."""
+        """Fail: open (unless holding over nothing), retract up and home, then end ``failed``.
+
+        Holding a tool that has a fallback place, it is put back there instead of dropped."""
         self.log.append(reason)
         if self.outcome is Status.FAILED and self.reason.startswith("recovering"):
             self.segment = None
             return Status.FAILED  # the recovery failed too: stop where we are
+        goal = self.goal
+        if (self.held is not None and not keep_tool and not self.putting_back and isinstance(goal, PickPlace)
+                and goal.fallback is not None):
+            self._put_back(reason)
+            return None
         self.reason = reason
         self.outcome = Status.FAILED
         if self.held is not None and keep_tool:

@@ -52,6 +52,7 @@ class WarehouseLayout:
 
 
 BERTH_REACH = 0.8  # m: how far beside an occupied waypoint a TurtleBot may stop instead
+PASS_SPEED = 1.6  # the arm's Cartesian speeds in a pass, relative to the manipulator's: a pass fits its 4 ticks
 
 
 # -- macro-action controllers -------------------------------------------------------------------
@@ -89,21 +90,25 @@ class Hold(Controller):
 
 
 class GoTool(Controller):
-    """Drive to the table spot, then wait there until a tool lands in the basket (or the wait runs out)."""
+    """Drive to the table spot, then wait there until the Fetch's pass to it ends (or the wait runs out).
 
-    def __init__(self, sim: Sim, nav: Navigator, bot: MobileBase, tools_in_basket) -> None:
+    As in the abstract domain, the Go-Tool ends on the tick the pass succeeds
+    (:meth:`release`, called by the pass), not when the tool lands: the
+    TurtleBot stays while the gripper leaves its basket.
+    """
+
+    def __init__(self, sim: Sim, nav: Navigator, bot: MobileBase) -> None:
         super().__init__(sim)
-        self.nav, self.bot, self.tools_in_basket = nav, bot, tools_in_basket
+        self.nav, self.bot = nav, bot
         self.waiting = False
-        self.released = False
+        self.kept = False
 
     def _start(self, goal) -> Status | None:
         spot, self.wait_ticks = goal
         self.spot = spot
         self.waiting = False
-        self.released = False
+        self.kept = False
         self.waited = 0
-        self.before = {t.name for t in self.tools_in_basket()}
         x, y, _ = self.bot.pose()
         if math.dist((x, y), spot) < 0.08:
             self.waiting = True
@@ -125,16 +130,24 @@ class GoTool(Controller):
             return Status.RUNNING
         self.bot.stop()
         self.waited += 1
-        if self.released or {t.name for t in self.tools_in_basket()} - self.before:
-            return Status.SUCCEEDED
-        if self.waited >= self.wait_ticks:
+        if self.waited >= self.wait_ticks and not self.kept:
             self.reason = "no tool was passed while waiting"
             return Status.TIMED_OUT
         return Status.RUNNING
 
+    def keep(self) -> None:
+        """Wait on until released: a tool is in the basket and the Fetch's pass is finishing."""
+        self.kept = True
+
     def release(self) -> None:
-        """End the wait (the Fetch's pass to this robot ended without a tool)."""
-        self.released = True
+        """End the wait now, succeeded: the Fetch's pass to this robot succeeded (with a tool or, if none was
+        staged, without)."""
+        if self.status is Status.RUNNING:
+            self._finish(Status.SUCCEEDED, "")
+
+    def unkeep(self) -> None:
+        """The pass ended without succeeding: the wait runs out as usual."""
+        self.kept = False
 
     def _stop(self) -> None:
         if self.nav.status is Status.RUNNING:
@@ -191,7 +204,7 @@ class WarehouseTeam:
             nav = Navigator(sim, bot, layout.map, others=lambda o=others: [(*b.pose()[:2], b.params.radius) for b in o],
                             seed=seed * 1000 + i * 100)
             self.navs.append(nav)
-        self.go_tools = [GoTool(sim, nav, bot, lambda b=bot: self.tools_in(b)) for nav, bot in zip(self.navs, bots)]
+        self.go_tools = [GoTool(sim, nav, bot) for nav, bot in zip(self.navs, bots)]
         self.controllers: list[Controller | None] = [None] * (m + 1)
         self.actions = [-1] * (m + 1)
         self.staged: list[tuple[ToolInfo, int]] = []  # (tool, slot), first staged first
@@ -232,6 +245,12 @@ class WarehouseTeam:
         for t, _ in self.staged:
             out[t.type] += 1
         return out
+
+    def waiting(self, i: int) -> bool:
+        """TurtleBot i is waiting at its table spot: its Go-Tool runs and it stands there, waiting (the abstract
+        precondition of a pass to it, SPEC §3)."""
+        go = self.go_tools[i]
+        return self.controllers[i] is go and go.status is Status.RUNNING and go.waiting and go.waited >= 1
 
     def at_spot(self, i: int, tol: float = 0.12) -> bool:
         x, y, _ = self.bots[i].pose()
@@ -334,7 +353,7 @@ class WarehouseTeam:
         bx, by = self.arm.base_pose()[0][:2]
         phi = math.atan2(sy - by, sx - bx)
         goal = PickPlace(tool, Place(sx, sy, self.layout.table_z, yaw=phi), carry_height=self.carry_height())
-        return _Staging(self, tool, slot), goal, budget
+        return _Staging(self, tool, slot, idle), goal, budget
 
     def carry_height(self) -> float:
         """End-effector height for carrying: a held tool clears every stack on the table."""
@@ -350,51 +369,66 @@ class WarehouseTeam:
                 top = max(top, p[2] + t.height)
         return max(top + 0.09, lay.table_z + 0.2)
 
+    def basket_stack(self, bot: MobileBase) -> float:
+        """How high the tools already in a basket reach above its floor (0 when it is empty)."""
+        floor = float(bot.basket_frame()[0][2])
+        d = self.sim.data
+        return max((float(d.xpos[t.body][2]) - floor + t.height for t in self.tools_in(bot)), default=0.0)
+
     def _pass(self, i: int):
-        budget = int(self.budget_factor * self.pass_ticks * self.tick_control)
+        nominal = self.pass_ticks * self.tick_control
+        budget = int(self.budget_factor * nominal)
         self.staged = [(t, k) for t, k in self.staged if self.in_slot(t, k)]  # forget tools that left their slot
         if not self.staged:
-            return _EmptyPass(self, i), None, self.pass_ticks * self.tick_control
+            return _EmptyPass(self, i), None, nominal
         tool, slot = self.staged[0]
+        ctrl = _Passing(self, tool, slot, i, nominal)
         bot = self.bots[i]
         lay = self.layout
         sx, sy = lay.staging_slots[slot]
         bx, by = self.arm.base_pose()[0][:2]
         back = Place(sx, sy, lay.table_z, yaw=math.atan2(sy - by, sx - bx))
         basket_z = float(bot.basket_frame()[0][2])  # height of the basket floor (the robot stands on the floor)
+        stack = [0.0]  # how high the basket's tools reach, when the place was chosen
 
         def place() -> Place:
             pos, rot = bot.basket_frame()
             if math.dist(pos[:2], lay.table_spots[i]) > 0.4:  # no robot there: aim at the hand-over spot
                 pos = np.array([*lay.table_spots[i], basket_z])
             byaw = math.atan2(rot[1, 0], rot[0, 0])
+            stack[0] = self.basket_stack(bot)
 
             def yaw(rel: float) -> list[float]:  # the tool aligned with the basket walls, any of four ways
                 return [byaw + k * math.pi / 2 - rel for k in range(4)]
 
-            # released 3 cm above the basket floor: the palm stays above the basket's walls
-            return Place(float(pos[0]), float(pos[1]), float(pos[2]) + 0.03, yaw=yaw, tolerance=0.012)
+            # released 3 cm above the basket floor, or above the tools already in it (abstract baskets have no
+            # capacity): the palm stays above the basket's walls
+            return Place(float(pos[0]), float(pos[1]), float(pos[2]) + stack[0] + 0.03, yaw=yaw, tolerance=0.012)
 
         def release_ok() -> bool:
             d = self.sim.data
             p = d.xpos[tool.body]
             v, w = bot.speed()
             pos, rot = bot.basket_frame()
-            ok = bool(bot.in_basket(p, margin=0.03, height=0.08) and abs(v) < 0.05 and abs(w) < 0.2
-                      and p[2] - pos[2] < 0.06)
+            ok = bool(bot.in_basket(p, margin=0.03, height=stack[0] + 0.08) and abs(v) < 0.05 and abs(w) < 0.2
+                      and p[2] - pos[2] < stack[0] + 0.06)
             if not ok:
                 local = rot.T @ (p - pos)
                 self.log.append(f"release refused: tool at {np.round(local, 3).tolist()} in turtlebot_{i}'s basket frame, "
                                 f"robot speed {v:.2f} m/s {w:.2f} rad/s")
             return ok
 
-        def approach_ok() -> bool:  # a robot stands at the hand-over spot
+        def approach_ok() -> bool:  # TurtleBot i waits at the hand-over spot, and has since the pass's first tick
             pos, _ = bot.basket_frame()
-            return math.dist(pos[:2], lay.table_spots[i]) < 0.3
+            go = self.go_tools[i]
+            # a Go-Tool that timed out on this tick may be issued again at the spot on the next: still waiting
+            timed_out_now = self.controllers[i] is go and go.status is Status.TIMED_OUT and self.at_spot(i)
+            return (ctrl.start_ok is not False and (self.waiting(i) or timed_out_now)
+                    and math.dist(pos[:2], lay.table_spots[i]) < 0.3)
 
         goal = PickPlace(tool, place, release_ok=release_ok, fallback=back, approach_ok=approach_ok,
-                         carry_height=self.carry_height())
-        return _Passing(self, tool, slot, i), goal, budget
+                         carry_height=self.carry_height(), speed=PASS_SPEED)
+        return ctrl, goal, budget
 
     def tick(self) -> list[Status]:
         """Step every robot's controller once, then advance the physics one control period."""
@@ -442,25 +476,32 @@ class _ArmMacro(Controller):
 
     Subclasses say where the tool must end up (``_placed``) and what that
     means for the team (``_placed_ok``); the manipulation run, its cancelling
-    and holding are shared.
+    and holding are shared.  An arm motion that ends before the macro-action's
+    nominal duration (``nominal`` control ticks) holds until it has passed, as
+    the abstract Fetch's macro-actions last their nominal ticks.
     """
 
-    def __init__(self, team: WarehouseTeam, tool: ToolInfo) -> None:
+    def __init__(self, team: WarehouseTeam, tool: ToolInfo, nominal: int) -> None:
         super().__init__(team.sim)
-        self.team, self.tool = team, tool
+        self.team, self.tool, self.nominal = team, tool, nominal
         self.manip = team.manip
 
     def _start(self, goal) -> Status | None:
+        self.outcome: Status | None = None
         self.manip.start(goal, self.budget)
         return None if self.manip.status is Status.RUNNING else self.fail(self.manip.reason)
 
     def _step(self) -> Status:
         status = self.manip.step()
-        if status is Status.RUNNING:
-            return status
-        self.reason = self.manip.reason
-        if status is not Status.SUCCEEDED:
-            return status
+        if self.outcome is None:
+            if status is Status.RUNNING:
+                return status
+            self.reason = self.manip.reason
+            self.outcome = status
+        if self.ticks < self.nominal:
+            return Status.RUNNING
+        if self.outcome is not Status.SUCCEEDED:
+            return self.outcome
         if self._placed(self.sim.data.xpos[self.tool.body]):
             self._placed_ok()
             return Status.SUCCEEDED
@@ -487,8 +528,8 @@ class _ArmMacro(Controller):
 class _Staging(_ArmMacro):
     """Search-Tool(j): pick the tool from its stack and place it in a free staging slot."""
 
-    def __init__(self, team: WarehouseTeam, tool: ToolInfo, slot: int) -> None:
-        super().__init__(team, tool)
+    def __init__(self, team: WarehouseTeam, tool: ToolInfo, slot: int, nominal: int) -> None:
+        super().__init__(team, tool, nominal)
         self.slot = slot
 
     def _placed(self, p) -> bool:
@@ -504,11 +545,28 @@ class _Staging(_ArmMacro):
 
 
 class _Passing(_ArmMacro):
-    """Pass-to-M(i): hand the first staged tool to TurtleBot i's basket, or put it back."""
+    """Pass-to-M(i): hand the first staged tool to TurtleBot i's basket, or put it back.
 
-    def __init__(self, team: WarehouseTeam, tool: ToolInfo, slot: int, i: int) -> None:
-        super().__init__(team, tool)
+    The abstract precondition decides: TurtleBot i must be waiting at its table
+    spot at the end of the pass's first tick (``start_ok``) and on until the
+    tool is released into its basket (the manipulator watches it); otherwise
+    the tool goes back to its slot.  Once the tool is in the basket the
+    TurtleBot is kept until the pass ends, which ends its Go-Tool.
+    """
+
+    def __init__(self, team: WarehouseTeam, tool: ToolInfo, slot: int, i: int, nominal: int) -> None:
+        super().__init__(team, tool, nominal)
         self.slot, self.i = slot, i
+        self.start_ok: bool | None = None  # not known before the end of the first tick
+
+    def _step(self) -> Status:
+        team = self.team
+        if self.ticks == team.tick_control:
+            self.start_ok = team.waiting(self.i)
+        go = team.go_tools[self.i]
+        if not go.kept and self.start_ok and self.manip.held is None and self._placed(self.sim.data.xpos[self.tool.body]):
+            go.keep()
+        return super()._step()
 
     def _placed(self, p) -> bool:
         return self.team.bots[self.i].in_basket(p)
@@ -516,31 +574,38 @@ class _Passing(_ArmMacro):
     def _placed_ok(self) -> None:
         team = self.team
         team.staged = [(t, s) for t, s in team.staged if t is not self.tool]
+        team.go_tools[self.i].release()
         team.log.append(f"passed {self.tool.name} to turtlebot_{self.i}")
+
+    def _stop(self) -> None:
+        super()._stop()
+        self.team.go_tools[self.i].unkeep()
 
     def _misplaced(self) -> str:
         return f"{self.tool.name} is not in turtlebot_{self.i}'s basket"
 
 
 class _EmptyPass(Controller):
-    """Pass-to-M(i) with nothing staged: the waiting TurtleBot is released empty-handed."""
+    """Pass-to-M(i) with nothing staged: the TurtleBot waiting from the first tick to the last is released
+    empty-handed."""
 
     def __init__(self, team: WarehouseTeam, i: int) -> None:
         super().__init__(team.sim)
         self.team, self.i = team, i
 
     def _start(self, goal) -> Status | None:
-        self.waiting_at_start = self.team.at_spot(self.i)
+        self.start_ok = False
         return None
 
     def _step(self) -> Status:
-        self.team._hold_arm()
+        team = self.team
+        team._hold_arm()
+        if self.ticks == min(team.tick_control, self.budget):
+            self.start_ok = team.waiting(self.i)
         if self.ticks < self.budget:
             return Status.RUNNING
-        if self.waiting_at_start and self.team.at_spot(self.i):
-            go = self.team.go_tools[self.i]
-            if go.status is Status.RUNNING:
-                go.release()
+        if self.start_ok and team.waiting(self.i):
+            team.go_tools[self.i].release()
             return Status.SUCCEEDED
         self.reason = f"turtlebot_{self.i} was not waiting at its table spot"
         return Status.FAILED
