@@ -21,7 +21,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from learners.base import load_networks_state, networks_state
+from learners.base import adam, load_networks_state, networks_state
 from learners.buffers import Transitions, lengths_mask, pad
 from learners.exploration import epsilon_soft_log_probs
 from learners.networks import FeedForwardNet, NetGroup, RecurrentNet
@@ -195,7 +195,7 @@ class ActorCriticLearner:
 
     def _actor(self, name: str, net: nn.Module) -> nn.Module:
         self.modules[name] = net
-        self.optimizers[name] = torch.optim.Adam(net.parameters(), lr=self.config.actor_lr)
+        self.optimizers[name] = adam(net, self.config.actor_lr)
         return net
 
     def _critic(self, name: str, net: nn.Module, target: nn.Module) -> tuple[nn.Module, nn.Module]:
@@ -203,7 +203,7 @@ class ActorCriticLearner:
         target.requires_grad_(False)   # bootstrap values only
         self.modules[name] = net
         self.modules[f"{name}_target"] = target
-        self.optimizers[name] = torch.optim.Adam(net.parameters(), lr=self.config.critic_lr)
+        self.optimizers[name] = adam(net, self.config.critic_lr)
         self.targets.append((target, net))
         return net, target
 

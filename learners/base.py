@@ -5,6 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar, Protocol
 
+import torch
+from torch import nn
+
 from learners.actors import Controller
 from learners.buffers import Episode
 
@@ -78,3 +81,9 @@ def load_networks_state(state: dict[str, Any], modules: dict[str, Any], optimize
         m.load_state_dict(state["modules"][k])
     for k, o in optimizers.items():
         o.load_state_dict(state["optimizers"][k])
+
+
+def adam(module: nn.Module, lr: float) -> torch.optim.Adam:
+    """Adam on torch's fused kernel: one call a step for all of a small network's tensors instead of a
+    dozen operations per tensor (the same update up to floating-point rounding)."""
+    return torch.optim.Adam(module.parameters(), lr=lr, fused=True)

@@ -220,11 +220,13 @@ def joint_observations(episode: Episode) -> np.ndarray:
 
 def pad(rows: Sequence[np.ndarray], value: float = 0.0, dtype: torch.dtype = torch.float32) -> torch.Tensor:
     """Stack variable-length arrays (length, ...) into (batch, max length, ...), padding with ``value``."""
-    longest = max((len(r) for r in rows), default=0)
-    first = next((r for r in rows if len(r)), np.zeros(0))
+    lengths = np.array([len(r) for r in rows], dtype=np.int64)
+    longest = int(lengths.max(initial=0))
+    filled = [r for r in rows if len(r)]
+    first = filled[0] if filled else np.zeros(0)
     out = np.full((len(rows), longest, *np.shape(first)[1:]), value, dtype=np.asarray(first).dtype)
-    for b, r in enumerate(rows):
-        out[b, : len(r)] = r
+    if filled:  # one copy of all rows (row-major order of the mask is the order of the rows)
+        out[np.arange(longest) < lengths[:, None]] = np.concatenate(filled)
     return torch.as_tensor(out, dtype=dtype)
 
 

@@ -29,10 +29,11 @@ from torch import nn
 
 
 @njit(cache=True)
-def _step_backward(live, dout, mm, carry, gates, prev, dgi, dgh):  # pragma: no cover - compiled
+def _step_backward(live, dout, mm, carry, rz, n, gh, prev, dgi, dgh):  # pragma: no cover - compiled
     """One step back for every (group, row): ``dh = dout + mm + carry``, with ``mm`` the next step's
     ``dgh @ W_hh`` and ``carry`` its ``dh ⊙ z``; writes the gate gradients ``dgi`` (input side),
-    ``dgh`` (hidden side) and this step's ``carry``.  ``gates[g, b]`` holds r, z, n, W_hn h + b_hn.
+    ``dgh`` (hidden side) and this step's ``carry``, from the step's gates ``rz``, ``n`` and hidden
+    projections ``gh`` (``W_h h + b_h``).
     Groups not ``live`` (no gradient reaches them) are skipped: their gradients stay zero."""
     G, B, H = dout.shape
     for g in range(G):
@@ -41,9 +42,9 @@ def _step_backward(live, dout, mm, carry, gates, prev, dgi, dgh):  # pragma: no 
         for b in range(B):
             for k in range(H):
                 dh = dout[g, b, k] + mm[g, b, k] + carry[g, b, k]
-                r, z, n, hn = gates[g, b, 0, k], gates[g, b, 1, k], gates[g, b, 2, k], gates[g, b, 3, k]
-                dn = dh * (1.0 - z) * (1.0 - n * n)
-                dz = dh * (prev[g, b, k] - n) * z * (1.0 - z)
+                r, z, nk, hn = rz[g, b, k], rz[g, b, H + k], n[g, b, k], gh[g, b, 2 * H + k]
+                dn = dh * (1.0 - z) * (1.0 - nk * nk)
+                dz = dh * (prev[g, b, k] - nk) * z * (1.0 - z)
                 dr = dn * hn * r * (1.0 - r)
                 dgi[g, b, k], dgi[g, b, H + k], dgi[g, b, 2 * H + k] = dr, dz, dn
                 dgh[g, b, k], dgh[g, b, H + k], dgh[g, b, 2 * H + k] = dr, dz, dn * r
@@ -51,28 +52,24 @@ def _step_backward(live, dout, mm, carry, gates, prev, dgi, dgh):  # pragma: no 
 
 
 def _recur(gi: torch.Tensor, w_hh: torch.Tensor, b_hh: torch.Tensor, h0: torch.Tensor,
-           keep_gates: bool) -> tuple[torch.Tensor, torch.Tensor | None]:
+           keep_gates: bool) -> tuple[torch.Tensor, tuple[torch.Tensor, ...]]:
     """The forward steps: every hidden state (L + 1, G, B, H), ``h0`` first, and the gates backward needs."""
-    L, G, B, H3 = gi.shape
-    H = H3 // 3
+    H = gi.shape[-1] // 3
     w_t = w_hh.transpose(1, 2).contiguous()
     bias = b_hh.unsqueeze(1)
-    gi_rz, gi_n = gi[..., :2 * H].contiguous(), gi[..., 2 * H:].contiguous()
     h = h0
-    hs, rzs, ns, hns = [h0], [], [], []
-    for t in range(L):
+    hs, rzs, ns, ghs = [h0], [], [], []
+    for gi_t in gi.unbind(0):
         gh = torch.baddbmm(bias, h, w_t)
-        rz = torch.add(gi_rz[t], gh[..., :2 * H]).sigmoid_()
-        hn = gh[..., 2 * H:]
-        n = torch.addcmul(gi_n[t], rz[..., :H], hn).tanh_()
+        rz = torch.add(gi_t[..., :2 * H], gh[..., :2 * H]).sigmoid_()
+        n = torch.addcmul(gi_t[..., 2 * H:], rz[..., :H], gh[..., 2 * H:]).tanh_()
         h = torch.lerp(n, h, rz[..., H:])           # (1 - z) n + z h
         hs.append(h)
         if keep_gates:
             rzs.append(rz)
             ns.append(n)
-            hns.append(hn)
-    gates = (torch.cat([torch.stack(rzs), torch.stack(ns), torch.stack(hns)], -1).view(L, G, B, 4, H)
-             if keep_gates else None)
+            ghs.append(gh)
+    gates = (torch.stack(rzs), torch.stack(ns), torch.stack(ghs)) if keep_gates else ()
     return torch.stack(hs), gates
 
 
@@ -82,12 +79,12 @@ class _Recurrence(torch.autograd.Function):
     @staticmethod
     def forward(ctx, gi: torch.Tensor, w_hh: torch.Tensor, b_hh: torch.Tensor, h0: torch.Tensor) -> torch.Tensor:
         out, gates = _recur(gi, w_hh, b_hh, h0, keep_gates=True)
-        ctx.arrays = (w_hh.contiguous(), out.numpy(), gates.numpy())
+        ctx.arrays = (w_hh.contiguous(), out.numpy(), *(g.numpy() for g in gates))
         return out[1:]
 
     @staticmethod
     def backward(ctx, dout: torch.Tensor):
-        w_hh, out, gates = ctx.arrays
+        w_hh, out, rz, n, gh = ctx.arrays
         L1, G, B, H = out.shape
         L = L1 - 1
         dout_np = dout.contiguous().numpy()
@@ -96,7 +93,7 @@ class _Recurrence(torch.autograd.Function):
         mm, carry = np.zeros((G, B, H), np.float32), np.zeros((G, B, H), np.float32)
         mm_t, dgh_t = torch.from_numpy(mm), torch.from_numpy(dgh)
         for t in range(L - 1, -1, -1):
-            _step_backward(live, dout_np[t], mm, carry, gates[t], out[t], dgi[t], dgh[t])
+            _step_backward(live, dout_np[t], mm, carry, rz[t], n[t], gh[t], out[t], dgi[t], dgh[t])
             torch.bmm(dgh_t[t], w_hh, out=mm_t)
         flat = dgh_t.transpose(0, 1).reshape(G, L * B, 3 * H)
         prev = torch.from_numpy(out[:-1]).transpose(0, 1).reshape(G, L * B, H)

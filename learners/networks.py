@@ -74,8 +74,8 @@ def _forward(step: "RecurrentStep | StackedStep", x: np.ndarray, memory: np.ndar
     gi = x @ step.w_ih + step.b_ih
     gh = memory @ step.w_hh + step.b_hh
     H = step.memory_size
-    r = _sigmoid(gi[..., :H] + gh[..., :H])
-    z = _sigmoid(gi[..., H:2 * H] + gh[..., H:2 * H])
+    rz = _sigmoid(gi[..., :2 * H] + gh[..., :2 * H])
+    r, z = rz[..., :H], rz[..., H:]
     n = np.tanh(gi[..., 2 * H:] + r * gh[..., 2 * H:])
     memory = (1.0 - z) * n + z * memory
     (w3, b3), (w4, b4) = step.head

@@ -27,7 +27,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from learners.base import load_networks_state, networks_state
+from learners.base import adam, load_networks_state, networks_state
 from learners.buffers import Episode, Transitions, episode_from_state, episode_state
 from learners.exploration import LinearSchedule
 from learners.networks import NetGroup
@@ -185,7 +185,7 @@ class ValueBasedLearner:
         hard_update(target, net)
         target.requires_grad_(False)   # bootstrap values only: no autograd graph on target forwards
         self.modules[name], self.modules[f"{name}_target"] = net, target
-        self.optimizers[name] = torch.optim.Adam(net.parameters(), lr=self.config.lr)
+        self.optimizers[name] = adam(net, self.config.lr)
         self.targets.append((target, net))
         return net
 
