@@ -68,10 +68,8 @@ class PassProbe:
         pos, _ = bot.basket_frame()
         v, w = bot.speed()
         go = team.go_tools[i]
-        if d.status[i] == RUNNING or not self.current.get("prev_waiting"):
-            waiting = d._waiting(i)
-        else:  # its Go-Tool ended on this tick (released by the pass, or timed out): it was waiting until now
-            waiting = d.tb_act[i] == d.go_tool and d.tb_wp[i] == d.table_index
+        # a Go-Tool that ended on this tick at the spot (released by the pass, or timed out) was waiting on it
+        waiting = d._waiting(i) or (d.status[i] != RUNNING and d.tb_act[i] == d.go_tool and go.waiting)
         return {"waiting": waiting, "at_spot": team.at_spot(i),
                 "basket_from_spot": math.dist(pos[:2], d.table_spots[i]), "v": v, "w": w,
                 "go_tool": team.controllers[i] is go and go.status is Status.RUNNING,
@@ -87,7 +85,6 @@ class PassProbe:
             rec["start"] = self._where(d, rec["i"])
         if d.status[d.fetch] != RUNNING or engine.done:
             rec["end"] = self._where(d, rec["i"])
-        rec["prev_waiting"] = d._waiting(rec["i"])
         if "end" in rec:
             rec["ok"] = d.status[d.fetch] == SUCCEEDED
             rec["cut"] = d.status[d.fetch] == RUNNING

@@ -247,10 +247,14 @@ class WarehouseTeam:
         return out
 
     def waiting(self, i: int) -> bool:
-        """TurtleBot i is waiting at its table spot: its Go-Tool runs and it stands there, waiting (the abstract
-        precondition of a pass to it, SPEC §3)."""
+        """TurtleBot i is waiting at its table spot (the abstract precondition of a pass to it, SPEC §3).
+
+        Its Go-Tool stands at the spot and has waited; one that timed out on this tick counts (as in the
+        abstract domain: the TurtleBot may take Go-Tool again at the next decision point, still waiting)."""
         go = self.go_tools[i]
-        return self.controllers[i] is go and go.status is Status.RUNNING and go.waiting and go.waited >= 1
+        if self.controllers[i] is not go or not go.waiting:
+            return False
+        return (go.status is Status.RUNNING and go.waited >= 1) or go.status is Status.TIMED_OUT
 
     def at_spot(self, i: int, tol: float = 0.12) -> bool:
         x, y, _ = self.bots[i].pose()
@@ -420,11 +424,7 @@ class WarehouseTeam:
 
         def approach_ok() -> bool:  # TurtleBot i waits at the hand-over spot, and has since the pass's first tick
             pos, _ = bot.basket_frame()
-            go = self.go_tools[i]
-            # a Go-Tool that timed out on this tick may be issued again at the spot on the next: still waiting
-            timed_out_now = self.controllers[i] is go and go.status is Status.TIMED_OUT and self.at_spot(i)
-            return (ctrl.start_ok is not False and (self.waiting(i) or timed_out_now)
-                    and math.dist(pos[:2], lay.table_spots[i]) < 0.3)
+            return ctrl.start_ok is not False and self.waiting(i) and math.dist(pos[:2], lay.table_spots[i]) < 0.3
 
         goal = PickPlace(tool, place, release_ok=release_ok, fallback=back, approach_ok=approach_ok,
                          carry_height=self.carry_height(), speed=PASS_SPEED)

@@ -30,6 +30,14 @@ scripted policy, which reads those books — run unchanged on it.
   onto the floor behind the human, where it stays; reward ``delivery`` (plus
   ``late_delivery_penalty`` if the human was waiting).  A Pass-to-M that does
   not succeed costs ``failed_pass``; every tick costs ``step``.
+* Pass-to-M(i) keeps the abstract precondition physically: it succeeds only
+  if TurtleBot i waits at its table spot at the end of the pass's first tick
+  and on until the tool lies in its basket (on top of any tools already
+  there); otherwise the Fetch puts the tool back in its slot.  The
+  TurtleBot's Go-Tool ends on the tick the pass succeeds, and the Fetch's arm
+  macro-actions (Search-Tool, Pass-to-M) last at least their nominal ticks,
+  so a nominal-trained policy meets the Fetch's abstract schedule
+  (``WarehouseTeam``, ``controllers/warehouse.py``).
 * A physics fault (:class:`~controllers.protocol.PhysicsFault`: MuJoCo's NaN /
   divergence warnings, or a non-finite state) *terminates* the episode: the
   world cannot go on, and a learner should not bootstrap from a broken state.
