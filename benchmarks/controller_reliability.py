@@ -1,6 +1,7 @@
 """Controller reliability and duration calibration of the warehouse macro-actions on the physics twin.
 
-Usage: python benchmarks/controller_reliability.py [--trials N] [--scenario ID] [--seed S] [--mobile NAME] [--arm NAME] [--timestep S]
+Usage: python benchmarks/controller_reliability.py [--trials N] [--scenario ID] [--seed S] [--mobile NAME] [--arm NAME]
+                                                  [--timestep S] [--only navigation|manipulation]
 
 Randomised trials (issue 4 asks for >= 50 of each):
 
@@ -140,6 +141,7 @@ def main() -> None:
     p.add_argument("--mobile", default=None)
     p.add_argument("--arm", default=None)
     p.add_argument("--timestep", type=float, default=None, help="override [physics] timestep (s)")
+    p.add_argument("--only", choices=["navigation", "manipulation"], default=None, help="run one kind of trial")
     args = p.parse_args()
     rng = np.random.default_rng(args.seed)
     overrides = {} if args.timestep is None else {"timestep": args.timestep}
@@ -147,8 +149,10 @@ def main() -> None:
     results: dict[str, list] = defaultdict(list)
     failures: list[str] = []
     t0 = time.perf_counter()
-    navigation_trials(a, rng, args.trials, results, failures)
-    search_and_pass_trials(a, rng, args.trials, results, failures, do_pass=True)
+    if args.only != "manipulation":
+        navigation_trials(a, rng, args.trials, results, failures)
+    if args.only != "navigation":
+        search_and_pass_trials(a, rng, args.trials, results, failures, do_pass=True)
     wall = time.perf_counter() - t0
     print(f"# controller reliability — {args.scenario}, mobile {a.mobile_spec.name}, arm {a.arm_spec.name}, "
           f"{args.trials} trials each, seed {args.seed}, tick = {a.layout.tick_seconds} s, "

@@ -261,7 +261,9 @@ def test_a_robot_pushed_under_the_table_edge_backs_out_and_navigates(arena_a):
     lay = a.layout
     bot = a.turtlebots[0]
     x0, y0, x1, y1 = lay.table_rect
-    start = (x0 + 0.1, y1 - 0.25)  # clear of the legs and the Fetch; the base fits under the top, the map says obstacle
+    # clear of the legs and the Fetch, and so is the straight way out (nearer the leg the robot may jam on it):
+    # the base fits under the top, the map says obstacle
+    start = (x0 + 0.1, y1 - 0.3)
     bot.set_pose(*start, 0.0)
     a.sim.forward()
     nav = Navigator(a.sim, bot, lay.map, seed=3)

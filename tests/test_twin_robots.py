@@ -47,7 +47,7 @@ def _copy(tmp_path, name, edit_xml=lambda s: s, edit_toml=lambda s: s):
         (lambda s: s.replace("</worldbody>", "</wrldbody>"), lambda s: s, "does not compile"),
         (lambda s: s.replace('wheel_left_joint', 'wheel_l'), lambda s: s,
          "joint 'wheel_left_joint' .*'wheels.joints'.* is not in"),
-        (lambda s: s.replace('<velocity name="wheel_left"', '<motor name="wheel_left"').replace(' kv="1.5" forcerange', ' forcerange'),
+        (lambda s: s.replace('<velocity name="wheel_left"', '<motor name="wheel_left"').replace(' kv="0.3" forcerange', ' forcerange'),
          lambda s: s, "actuator 'wheel_left' .* must be a velocity servo"),
         (lambda s: s.replace('<site name="base" pos="0 0 0" size="0.01"/>', '<freejoint/>'), lambda s: s,
          "root body .* must have no joint"),

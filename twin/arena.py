@@ -25,7 +25,7 @@ tools and puts the robots back (optionally perturbed), ``Arena.move_tool`` /
 ``restock`` are the scripted human's hand.  :func:`robot_scene` puts one
 registered robot alone on the floor (for tests and new robots).
 
-Physics settings (``[physics]``): 8 ms steps, implicit-fast integration,
+Physics settings (``[physics]``): 16 ms steps, implicit-fast integration,
 elliptic friction cones, sleeping of resting bodies (tools; standing mobile
 robots); one controller tick = 0.08 s; one abstract tick = ``tick_seconds``.
 """

@@ -9,6 +9,9 @@
   fingers 0-0.04 m each, 70 N continuous force; the site "grip" lies between the pads,
   its x axis along the approach (the flange's z), its y axis along the closing direction.
   Geoms: contype 2 / conaffinity 1, as the Fetch (collides with the world, not itself).
+  The finger drives' reflected inertia (armature 0.3 kg) and damping (60 N s/m) are not
+  published; they are the Fetch gripper's ratio, and with the 0.1 / 20 first used the
+  position-servoed fingers lost grasps at the scenes' 16 ms steps (benchmarks/RESULTS.md).
 -->
 <mujoco model="panda">
   <compiler angle="radian" autolimits="true"/>
@@ -68,13 +71,13 @@
                                           <site name="grip" pos="0 0 0.1034" quat="0.7071068 0 -0.7071068 0" size="0.008" rgba="1 0 0 0.5"/>
                                           <body name="left_finger" pos="0 0 0.0584">
                                             <inertial pos="0 0.01 0.02" mass="0.015" diaginertia="2.4e-6 2.4e-6 1.3e-6"/>
-                                            <joint name="finger_joint_left" type="slide" axis="0 1 0" range="0 0.04" damping="20" armature="0.1"/>
+                                            <joint name="finger_joint_left" type="slide" axis="0 1 0" range="0 0.04" damping="60" armature="0.3"/>
                                             <geom class="panda_visual" type="box" size="0.01 0.006 0.02" pos="0 0.012 0.02" rgba="0.2 0.2 0.2 1"/>
                                             <geom name="left_pad" class="panda_pad" pos="0 0.007 0.045"/>
                                           </body>
                                           <body name="right_finger" pos="0 0 0.0584">
                                             <inertial pos="0 -0.01 0.02" mass="0.015" diaginertia="2.4e-6 2.4e-6 1.3e-6"/>
-                                            <joint name="finger_joint_right" type="slide" axis="0 -1 0" range="0 0.04" damping="20" armature="0.1"/>
+                                            <joint name="finger_joint_right" type="slide" axis="0 -1 0" range="0 0.04" damping="60" armature="0.3"/>
                                             <geom class="panda_visual" type="box" size="0.01 0.006 0.02" pos="0 -0.012 0.02" rgba="0.2 0.2 0.2 1"/>
                                             <geom name="right_pad" class="panda_pad" pos="0 -0.007 0.045"/>
                                           </body>

@@ -4,7 +4,12 @@
   track (wheel separation) 0.23 m, maximum speed 0.7 m/s, base mass 2.35 kg.
 
   Differential drive: two hinge wheels with velocity actuators (gear-motor torque
-  limit 1.2 N m), two frictionless casters (condim 1) front and back.  The wheels'
+  limit 1.2 N m), two frictionless casters (condim 1) front and back.  The wheel
+  speed servo's gain (kv 0.3 N m s/rad, the firmware's loop, not a fact of the motor)
+  keeps it out of its torque limit for speed errors below 4 rad/s: MuJoCo integrates an
+  unsaturated servo implicitly, so it stays stable at the scenes' 16 ms steps, while a
+  saturated one is explicit and, with kv 1.5, chattered around a zero command
+  (benchmarks/RESULTS.md, "Physics twin speed: 16 ms steps").  The wheels'
   collision geoms are spheres of the wheel radius: a point contact, as a tyre's, and
   cheaper than a cylinder's rim contacts.  The root
   body has no joint: the scene composer attaches the robot with a free joint.
@@ -70,7 +75,7 @@
   </worldbody>
 
   <actuator>
-    <velocity name="wheel_left" joint="wheel_left_joint" kv="1.5" forcerange="-1.2 1.2" ctrlrange="-20 20"/>
-    <velocity name="wheel_right" joint="wheel_right_joint" kv="1.5" forcerange="-1.2 1.2" ctrlrange="-20 20"/>
+    <velocity name="wheel_left" joint="wheel_left_joint" kv="0.3" forcerange="-1.2 1.2" ctrlrange="-20 20"/>
+    <velocity name="wheel_right" joint="wheel_right_joint" kv="0.3" forcerange="-1.2 1.2" ctrlrange="-20 20"/>
   </actuator>
 </mujoco>
