@@ -192,12 +192,14 @@ class ValueBasedLearner:
     def q_values(self, names: list[str], inputs: list[torch.Tensor]) -> tuple[list[torch.Tensor], list[torch.Tensor]]:
         """The named Q-networks' and their target networks' outputs on ``inputs[k]`` for network ``k``.
 
-        Online and target networks read the same histories, so they run as one
-        group (:class:`NetGroup`: one pass over time for all of them).
+        Each kind runs as one group (:class:`NetGroup`); the targets without
+        autograd (on replayed batches of dozens of episodes, carrying them
+        through the online networks' backward would cost more than their own pass).
         """
-        nets = [self.modules[n] for n in names] + [self.modules[f"{n}_target"] for n in names]
-        outputs = NetGroup(nets)(list(inputs) * 2)
-        return outputs[:len(names)], outputs[len(names):]
+        q = NetGroup([self.modules[n] for n in names])(inputs)
+        with torch.no_grad():
+            q_target = NetGroup([self.modules[f"{n}_target"] for n in names])(inputs)
+        return q, q_target
 
     def _optimize(self, name: str, loss: torch.Tensor) -> float:
         return self._optimize_each([name], [loss])[0]
