@@ -27,11 +27,6 @@ def _id(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str) -> int:
     return i
 
 
-def yaw_of(quat: np.ndarray) -> float:
-    w, x, y, z = quat
-    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-
-
 def wrap(angle: float) -> float:
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
@@ -95,16 +90,15 @@ class MobileBase:
     # -- state -----------------------------------------------------------------------
 
     def pose(self) -> tuple[float, float, float]:
-        q = self.data.qpos
-        a = self.qadr
-        return float(q[a]), float(q[a + 1]), yaw_of(q[a + 3 : a + 7])
+        # plain floats: the controllers call this every tick, where numpy scalars cost more than the maths
+        x, y, _, w, qx, qy, qz = self.data.qpos[self.qadr : self.qadr + 7].tolist()
+        return x, y, math.atan2(2.0 * (w * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
 
     def speed(self) -> tuple[float, float]:
         """Forward speed (m/s) and yaw rate (rad/s)."""
-        v = self.data.qvel
-        a = self.dadr
+        vx, vy, _, _, _, wz = self.data.qvel[self.dadr : self.dadr + 6].tolist()
         _, _, th = self.pose()
-        return float(v[a] * math.cos(th) + v[a + 1] * math.sin(th)), float(v[a + 5])
+        return vx * math.cos(th) + vy * math.sin(th), wz
 
     def set_pose(self, x: float, y: float, yaw: float) -> None:
         a = self.qadr
@@ -136,12 +130,21 @@ class MobileBase:
         return self.data.site_xpos[self.basket].copy(), self.data.site_xmat[self.basket].reshape(3, 3).copy()
 
     def in_basket_many(self, points: np.ndarray, margin: float = 0.0, height: float = 0.15) -> np.ndarray:
-        """Vectorised :meth:`in_basket` for an (n, 3) array of world points."""
-        pos = self.data.site_xpos[self.basket]
-        rot = self.data.site_xmat[self.basket].reshape(3, 3)
-        local = (np.asarray(points, dtype=float) - pos) @ rot
+        """:meth:`in_basket` for an (n, 3) array of world points.
+
+        In plain Python: n is a handful of tools, checked every tick, and small numpy
+        operations cost more than the arithmetic.
+        """
+        px, py, pz = self.data.site_xpos[self.basket].tolist()
+        r = self.data.site_xmat[self.basket].tolist()  # row-major: local = R^T (p - pos)
         hx, hy = self.basket_half[0] - margin, self.basket_half[1] - margin
-        return (np.abs(local[:, 0]) <= hx) & (np.abs(local[:, 1]) <= hy) & (local[:, 2] >= -0.01) & (local[:, 2] <= height)
+        out = []
+        for x, y, z in np.asarray(points, dtype=float).tolist():
+            x, y, z = x - px, y - py, z - pz
+            lz = x * r[2] + y * r[5] + z * r[8]
+            out.append(abs(x * r[0] + y * r[3] + z * r[6]) <= hx and abs(x * r[1] + y * r[4] + z * r[7]) <= hy
+                       and -0.01 <= lz <= height)
+        return np.array(out, dtype=bool)
 
     def in_basket(self, point: np.ndarray, margin: float = 0.0, height: float = 0.15) -> bool:
         """Whether a world point lies over the basket floor (inside its walls, up to ``height``)."""
