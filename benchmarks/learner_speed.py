@@ -4,7 +4,9 @@ Runs every learner for a short stretch on Box Pushing 10x10 and Warehouse-A in
 one process (one torch thread), with the preset's environments and episodes
 per training step, and reports training episodes per second (collection and
 learning together; evaluation and checkpointing are left out of the timing)
-and what that means for the thesis's 40k-episode protocol.  Q-learners start
+and what that means for the thesis's 40k-episode protocol.  Wall and CPU time
+are both reported: on a shared machine the process's CPU time is the steadier
+figure (episodes per CPU-second is what the machine does when it is not shared).  Q-learners start
 training after their first episode here (instead of after the preset's warm-up
 of hundreds of episodes), so the measured stretch includes their training cost.
 
@@ -55,11 +57,11 @@ def measure(learner: str, scenario: str, options: dict, episodes: int, vector: b
         warm.reset(0)
         warm.step_decision(np.zeros((1, len(warm.agents)), np.int64))
     with tempfile.TemporaryDirectory() as out:
-        start = time.perf_counter()
+        start, cpu_start = time.perf_counter(), time.process_time()
         result = train(setup, out, progress=False)
-        elapsed = time.perf_counter() - start
+        elapsed, cpu = time.perf_counter() - start, time.process_time() - cpu_start
     return {"preset": chosen.full_name if chosen else "defaults", "episodes": result.episodes, "seconds": elapsed,
-            "batch": run.episodes_per_train, "envs": run.slots}
+            "cpu_seconds": cpu, "batch": run.episodes_per_train, "envs": run.slots}
 
 
 def main() -> None:
@@ -74,15 +76,16 @@ def main() -> None:
     backend = "Python environments" if args.python_envs else "vector environments"
     print(f"# learner speed ({platform.processor() or platform.machine()}, torch {torch.__version__}, 1 thread, "
           f"{backend})\n")
-    print("| learner | scenario | preset | envs | episodes/train | episodes | s | episodes/s | 40k episodes |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| learner | scenario | preset | envs | episodes/train | episodes | wall s | CPU s | episodes/CPU-s | "
+          "40k episodes (CPU) |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for learner in args.learners:
         for name in args.scenarios:
             scenario, options = SCENARIOS[name]
             r = measure(learner, scenario, options, args.episodes, vector=not args.python_envs)
-            rate = r["episodes"] / r["seconds"]
+            rate = r["episodes"] / r["cpu_seconds"]
             print(f"| {learner} | {name} | {r['preset']} | {r['envs']} | {r['batch']} | {r['episodes']} | "
-                  f"{r['seconds']:.1f} | {rate:.1f} | {40_000 / rate / 60:.0f} min |", flush=True)
+                  f"{r['seconds']:.1f} | {r['cpu_seconds']:.1f} | {rate:.1f} | {40_000 / rate / 60:.0f} min |", flush=True)
 
 
 if __name__ == "__main__":
