@@ -29,7 +29,7 @@ from torch import nn
 
 
 @njit(cache=True)
-def _step_backward(live, dout, mm, carry, rz, n, gh, prev, dgi, dgh):  # pragma: no cover - compiled
+def _step_backward(live, dout, mm, carry, rz, n, gh, prev, dgi, dgh):
     """One step back for every (group, row): ``dh = dout + mm + carry``, with ``mm`` the next step's
     ``dgh @ W_hh`` and ``carry`` its ``dh ⊙ z``; writes the gate gradients ``dgi`` (input side),
     ``dgh`` (hidden side) and this step's ``carry``, from the step's gates ``rz``, ``n`` and hidden
