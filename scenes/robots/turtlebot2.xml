@@ -15,7 +15,9 @@
   body has no joint: the scene composer attaches the robot with a free joint.
 
   The basket on the top plate carries tools physically; the site "basket" marks
-  the centre of its floor, its inner half extents are 0.125 x 0.125 m.
+  the centre of its floor, its inner half extents are 0.125 x 0.125 m.  The top plate under
+  it is visual only: the basket floor covers it, and its collisions with every carried tool
+  cost ~6 % of a step.
   Geoms have contype 1 / conaffinity 3 (the world class of the scenes).
 -->
 <mujoco model="turtlebot2">
@@ -50,7 +52,7 @@
       <geom name="caster_back" class="tb2_caster" pos="-0.135 0 0.0175"/>
       <geom name="plate_bottom" class="tb2_visual" type="cylinder" size="0.17 0.005" pos="0 0 0.13" mass="0.3" rgba="0.15 0.15 0.15 1"/>
       <geom name="plate_middle" class="tb2_visual" type="cylinder" size="0.17 0.005" pos="0 0 0.27" mass="0.3" rgba="0.15 0.15 0.15 1"/>
-      <geom name="plate_top" type="cylinder" size="0.17 0.005" pos="0 0 0.40" mass="0.3" rgba="0.15 0.15 0.15 1"/>
+      <geom name="plate_top" class="tb2_visual" type="cylinder" size="0.17 0.005" pos="0 0 0.40" mass="0.3" rgba="0.15 0.15 0.15 1"/>
       <geom class="tb2_visual" type="cylinder" size="0.006 0.135" pos="0.1 0.1 0.27" mass="0.05" rgba="0.7 0.7 0.7 1"/>
       <geom class="tb2_visual" type="cylinder" size="0.006 0.135" pos="0.1 -0.1 0.27" mass="0.05" rgba="0.7 0.7 0.7 1"/>
       <geom class="tb2_visual" type="cylinder" size="0.006 0.135" pos="-0.1 0.1 0.27" mass="0.05" rgba="0.7 0.7 0.7 1"/>
