@@ -207,6 +207,7 @@ class Arm:
         while model.body_parentid[root] != 0:
             root = model.body_parentid[root]
         self.root = root
+        self.tree = int(model.body_treeid[model.jnt_bodyid[self.joints[0]]])
 
     def q(self) -> np.ndarray:
         return self.data.qpos[self.qadr].copy()
@@ -234,10 +235,17 @@ class Arm:
         ctrl = np.asarray(q_des, dtype=float)
         if tau_ff is not None:
             ctrl = ctrl + np.asarray(tau_ff) / self.kp
-        self.data.ctrl[self.actuators] = ctrl
+        self._set(self.actuators, ctrl)
 
     def grip(self, opening: float) -> None:
-        self.data.ctrl[self.gripper_actuators] = opening
+        self._set(self.gripper_actuators, opening)
+
+    def _set(self, actuators: np.ndarray, ctrl) -> None:
+        """Write set points; an arm asleep while it held still (the scene may let it sleep) wakes when they change."""
+        d = self.data
+        if not d.tree_awake[self.tree] and np.any(np.abs(d.ctrl[actuators] - ctrl) > 1e-9):
+            d.qvel[self.dadr[0]] += 1e-6
+        d.ctrl[actuators] = ctrl
 
     def pad_contacts(self, bodies: set[int]) -> tuple[bool, bool]:
         """Whether each pad touches a geom of one of ``bodies``."""

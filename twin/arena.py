@@ -471,6 +471,9 @@ def build(
     mobile_spec, arm_spec = info["mobile"], info["arm"]
     bots = [mobile_spec.bind(model, data, f"turtlebot_{i}/", name=f"turtlebot_{i}") for i in range(len(facts.starts))]
     fetch = arm_spec.bind(model, data, "fetch/", name="fetch")
+    # the arm may sleep while it holds still, as the mobile robots (~9 % of the physics in scripted
+    # episodes); its handle wakes it when a set point changes
+    model.tree_sleep_policy[fetch.tree] = mujoco.mjtSleepPolicy.mjSLEEP_ALLOWED
     tools = []
     for name, k, type_name in info["tools"]:
         frame = model.body(f"{name}/").id
