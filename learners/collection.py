@@ -2,19 +2,24 @@
 
 The reference (MacroMARL's ``EnvsRunner``) resets ``n_env`` environments,
 steps them in tick lockstep, restarts each one as soon as its episode ends,
-and trains on the first ``train_freq`` episodes to finish; episodes still
-running are dropped.  Short episodes — those that end by pushing a box to
-the goal — are therefore over-represented in every batch.  That bias is what
+and stops after the tick on which the ``train_freq``-th episode finishes;
+episodes still running are dropped.  Short episodes — those that end by
+pushing a box to the goal — are therefore over-represented in every batch.
+Its episode memory is a deque of ``train_freq`` episodes, appended in
+finishing order (environment index order within a tick), so when more
+episodes finish on that last tick than are needed, the *earliest* finished
+ones fall out of the batch, not the last tick's.  That bias is what
 lets the state-critic Mac-IAICC of the thesis escape Box Pushing's
 small-box local optimum (without it every seed we ran settles on the two
 small boxes), so it is available as ``collection = "first-finished"``.
 
 The outcome equals stepping all environments tick by tick: an environment's
-*clock* is the number of ticks it has run since the batch began, and the
-batch is the ``n`` episodes with the earliest finishing clocks (ties by
-slot).  Environments are advanced decision point by decision point, all
-together, as long as their clock is before the ``n``-th earliest finish seen
-so far; nothing after that can enter the batch.
+*clock* is the number of ticks it has run since the batch began; the last
+tick is the ``n``-th earliest finishing clock, and the batch is the last
+``n`` of the episodes finished by then, in (clock, slot) order.
+Environments are advanced decision point by decision point, all together,
+as long as their clock is before the ``n``-th earliest finish seen so far;
+nothing after that can enter the batch.
 """
 
 from __future__ import annotations
@@ -30,7 +35,7 @@ from learners.sources import EnvSlots, as_slots
 
 def run_first_finished(envs: "EnvSlots | Sequence", controller: Controller, n: int, seed_of: Callable[[int], int],
                        mode: str, epsilon: float, rng: np.random.Generator) -> tuple[list[Episode], int]:
-    """The first ``n`` episodes to finish on the environment slots run in lockstep; returns them and how many were started.
+    """The reference's batch of ``n`` episodes from the environment slots run in lockstep; returns it and how many were started.
 
     Episode ``k`` started (counting from 0 in this call) runs with seed ``seed_of(k)``.
     """
@@ -75,4 +80,5 @@ def run_first_finished(envs: "EnvSlots | Sequence", controller: Controller, n: i
         if len(finished) >= n:
             cutoff = sorted(f[0] for f in finished)[n - 1]
     finished.sort(key=lambda f: (f[0], f[1]))
-    return [episode for _, _, episode in finished[:n]], started
+    by_last_tick = [episode for end, _, episode in finished if end <= cutoff]
+    return by_last_tick[-n:], started

@@ -43,9 +43,12 @@ def test_the_batch_is_the_episodes_that_finish_first():
     assert [ep.slot for ep in every] == [0, 1] and every[1].truncated
 
 
-def test_ties_in_finishing_time_go_to_the_lower_slot():
+def test_on_the_last_tick_every_finishing_episode_stays_and_the_earliest_fall_out():
     envs = [twin.make("box-pushing", grid=4, horizon=20) for _ in range(3)]
     controller = SlotPolicies(envs)
-    batch, _ = run_first_finished(envs, controller, 3, lambda k: k, "greedy", 0.0, np.random.default_rng(0))
-    # slots 0 and 2 finish together each time; slot 1 never finishes in time
-    assert [ep.slot for ep in batch] == [0, 2, 0]
+    batch, started = run_first_finished(envs, controller, 3, lambda k: k, "greedy", 0.0, np.random.default_rng(0))
+    # slots 0 and 2 finish together at T and again at 2T (slot 1 never in time): by 2T four have
+    # finished, in order (T, 0), (T, 2), (2T, 0), (2T, 2); the reference's 3-episode deque keeps the last three
+    assert [ep.slot for ep in batch] == [2, 0, 2]
+    assert batch[0].tick[-1] == batch[1].tick[-1] == batch[2].tick[-1]
+    assert started == 7   # three at the start, two restarts at T, two at 2T
