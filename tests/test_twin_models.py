@@ -109,6 +109,26 @@ def test_diff_drive_drives_straight_and_turns_in_place(name):
     assert 1.2 < th2 - th1 < 1.8
 
 
+@pytest.mark.parametrize("name", ["turtlebot2", "turtlebot3_waffle_pi"])
+def test_a_stopped_base_comes_to_rest_at_the_scene_timestep(name):
+    # a wheel servo driven into its torque limit is integrated explicitly and, at 16 ms steps,
+    # chattered around a zero command (the TurtleBot 2 with kv 1.5): the robot never stood still
+    from controllers.diff_drive import DiffDriveTracker
+
+    model, data, base, sim = arena.robot_scene(name, (1.0, 1.0, 0.3))
+    drive = DiffDriveTracker(sim, base)
+    for v, w, seconds in ((base.params.max_speed, 0.0, 1.5), (0.0, base.params.max_yaw_rate, 1.0), (0.0, 0.0, 1.5)):
+        for _ in range(round(seconds / sim.control_dt)):
+            drive.drive(v, w)
+            sim.advance()
+    wheels = [model.jnt_dofadr[j] for j in base.wheels]
+    limit = model.actuator_forcerange[base.actuators[0]][1]
+    for _ in range(10):
+        sim.advance()
+        assert np.abs(data.qvel[wheels]).max() < 0.05
+        assert np.abs(data.actuator_force[base.actuators]).max() < 0.5 * limit
+
+
 def test_pinocchio_forward_kinematics_of_the_fetch_matches_mujoco():
     from controllers.manipulation import Gravity
 

@@ -549,7 +549,7 @@ def _base_radius(model, arm: Arm) -> float:
 
 
 def robot_scene(name: str, pose: tuple[float, float, float] = (0.0, 0.0, 0.0), control_period: float = 0.08,
-                timestep: float = 0.008):
+                timestep: float = 0.016):
     """One registered robot alone on the arena's floor: (model, data, handle, sim).
 
     Mobile robots get a free joint; arms stand at ``pose`` and start at home.
