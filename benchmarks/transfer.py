@@ -2,7 +2,7 @@
 
 Usage: python benchmarks/transfer.py [--scenarios ID ...] [--learners NAME ...] [--episodes N]
            [--eval-episodes M] [--out DIR] [--preset NAME] [--set KEY=VALUE ...] [-o NAME=VALUE ...] [--tag TAG]
-           [--table FILE.md]
+           [--table FILE.md] [--force]
 
 For every scenario × learner the run directory ``OUT/<scenario>/<learner>[-TAG]``
 is reused when it holds a checkpoint (trained by this script or by ``twin
@@ -85,7 +85,7 @@ def trained_run(scenario: str, learner: str, run_dir: Path, args: argparse.Names
 
 def transfer_row(scenario: str, learner: str, ckpt: Path, args: argparse.Namespace) -> str:
     """Greedy episodes of one checkpoint on its training scenario and on the twin, same seeds."""
-    policy = load_policy(ckpt, fidelity="physics")
+    policy = load_policy(ckpt, fidelity="physics", force=args.force)
     seeds = [episode_seed(args.seed, TRANSFER_STREAM, j) for j in range(args.eval_episodes)]
     slots = min(args.envs, len(seeds))
     abstract = Fidelity.of(run_episodes([policy.make_trained_env() for _ in range(slots)], policy.controller,
@@ -119,6 +119,8 @@ def main() -> None:
     p.add_argument("--option", "-o", type=parse_assignment, action="append", default=[], metavar="NAME=VALUE",
                    help="abstract scenario option for training, e.g. -o calibration=benchmarks/data/x.json")
     p.add_argument("--table", type=Path, help="also write the Markdown table here")
+    p.add_argument("--force", action="store_true",
+                   help="evaluate checkpoints whose scenario version differs (e.g. only its [physics] table changed)")
     args = p.parse_args()
     if args.eval_episodes < 2:
         p.error(f"--eval-episodes must be at least 2 for a standard error, got {args.eval_episodes}")

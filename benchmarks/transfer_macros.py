@@ -1,6 +1,6 @@
 """Which macro-actions make a learned policy's transfer gap: its macro-actions on the abstract scenario and the twin.
 
-Usage: python benchmarks/transfer_macros.py CHECKPOINT [CHECKPOINT ...] [--episodes N] [--seed S] [--passes]
+Usage: python benchmarks/transfer_macros.py CHECKPOINT [CHECKPOINT ...] [--episodes N] [--seed S] [--passes] [--force]
 
 Each checkpoint's greedy policy plays the same N seeds as ``benchmarks/transfer.py``
 on the scenario it was trained on and on its physics twin.  Per macro-action
@@ -163,11 +163,12 @@ def main() -> None:
     p.add_argument("--episodes", type=int, default=20)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--passes", action="store_true", help="follow every Pass-to-M on the twin (precondition, outcome)")
+    p.add_argument("--force", action="store_true", help="evaluate checkpoints whose scenario version differs")
     args = p.parse_args()
     torch.set_num_threads(1)
     seeds = [episode_seed(args.seed, TRANSFER_STREAM, j) for j in range(args.episodes)]
     for ckpt in args.checkpoints:
-        policy = load_policy(ckpt, fidelity="physics")
+        policy = load_policy(ckpt, fidelity="physics", force=args.force)
         reasons: Counter = Counter()
         abstract, abstract_returns = macro_stats(policy.make_trained_env(), policy.controller, seeds, "abstract",
                                                  Counter())
