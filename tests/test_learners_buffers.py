@@ -13,52 +13,13 @@ from learners.networks import RecurrentNet
 from learners.runner import run_episodes
 from learners.targets import lambda_returns, n_step_returns
 from learners.value_based import EpisodeReplay, Window, sample_episodes, within
-from twin.core import SUCCEEDED, Domain
+from timed_domain import Timed, record
 from twin.env import MacroParallelEnv
-
-
-class Timed(Domain):
-    """Two agents; macro-action ``a`` lasts ``a + 1`` ticks; tick ``t`` pays ``2**(t-1)``; ends at tick 4."""
-
-    agents = ("a", "b")
-    action_names = (("one", "two", "three"), ("one", "two", "three"))
-    obs_sizes = (2, 2)
-    state_size = 1
-    horizon = 10
-    gamma = 0.5
-
-    def reset(self):
-        self.t = 0
-        self.left = [0, 0]
-
-    def start(self, agent, action):
-        self.left[agent] = action + 1
-
-    def tick(self):
-        self.t += 1
-        for i in range(2):
-            self.left[i] -= 1
-            if self.left[i] == 0:
-                self.status[i] = SUCCEEDED
-        return float(2 ** (self.t - 1)), self.t == 4
-
-    def observe(self, agent):
-        return np.array([agent, self.t], np.float32)
-
-    def state(self):
-        return np.array([self.t], np.float32)
 
 
 def hand_worked_episode():
     """Agent a runs 2 + 2 ticks, agent b 1 + 3 ticks (the thesis's Mac-CAC figure, with rewards 1, 2, 4, 8)."""
-    env = MacroParallelEnv(Timed(), "timed", "0", {"horizon": 10})
-    decision = env.reset_decision(0)
-    recorder = EpisodeRecorder(decision, env.gamma)
-    for actions in ([1, 0], [1, 2], [1, 2]):   # busy agents' entries are ignored
-        decision = env.step_decision(actions)
-        recorder.add(decision)
-    assert decision.terminated
-    return recorder.finish(), env
+    return record(([1, 0], [1, 2], [1, 2]))
 
 
 def test_the_recorded_decision_points():

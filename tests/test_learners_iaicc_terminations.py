@@ -11,55 +11,15 @@ import torch
 
 from learners.actor_critic import CentralizedCriticConfig, TransitionBatch
 from learners.base import EnvSpec
-from learners.buffers import EpisodeRecorder, episode_from_state, episode_state, mac_certs, mac_iaicc
+from learners.buffers import episode_from_state, episode_state, mac_certs, mac_iaicc
 from learners.mac_iaicc import MacIAICC
 from learners.targets import td_targets
-from twin.core import SUCCEEDED, Domain
-from twin.env import MacroParallelEnv
-
-
-class Timed(Domain):
-    """Two agents; macro-action ``a`` lasts ``a + 1`` ticks; tick ``t`` pays ``2**(t-1)``; the task ends at tick 4."""
-
-    agents = ("a", "b")
-    action_names = (("one", "two", "three"), ("one", "two", "three"))
-    obs_sizes = (2, 2)
-    state_size = 1
-    horizon = 10
-    gamma = 0.5
-
-    def reset(self):
-        self.t = 0
-        self.left = [0, 0]
-
-    def start(self, agent, action):
-        self.left[agent] = action + 1
-
-    def tick(self):
-        self.t += 1
-        for i in range(2):
-            self.left[i] -= 1
-            if self.left[i] == 0:
-                self.status[i] = SUCCEEDED
-        return float(2 ** (self.t - 1)), self.t == 4
-
-    def observe(self, agent):
-        return np.array([agent, self.t], np.float32)
-
-    def state(self):
-        return np.array([self.t], np.float32)
+from timed_domain import record
 
 
 def cut_episode():
     """a runs 2 ticks, then a 3-tick macro-action the task's end (tick 4) cuts off; b runs 1 + 3 ticks and finishes."""
-    env = MacroParallelEnv(Timed(), "timed", "0", {"horizon": 10})
-    decision = env.reset_decision(0)
-    recorder = EpisodeRecorder(decision, env.gamma)
-    for actions in ([1, 0], [1, 2], [2, 2]):   # busy agents' entries are ignored
-        decision = env.step_decision(actions)
-        recorder.add(decision)
-    assert decision.terminated and decision.t == 4
-    return recorder.finish()
+    return record(([1, 0], [1, 2], [2, 2]))[0]
 
 
 def test_the_episode_records_whose_macro_action_the_end_cut_off():
