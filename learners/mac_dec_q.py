@@ -13,14 +13,10 @@ Agents act ε-greedily on their own Q-values.
 
 from __future__ import annotations
 
-import numpy as np
-
-from learners.actor_critic import TransitionBatch
 from learners.actors import DecentralizedController, greedy_head
 from learners.base import EnvSpec
-from learners.buffers import mac_certs, pad
 from learners.networks import RecurrentNet
-from learners.value_based import QConfig, ValueBasedLearner, double_q_loss, within
+from learners.value_based import QConfig, ValueBasedLearner, cert_rows, double_q_loss, stacked_rows
 
 
 class MacDecQ(ValueBasedLearner):
@@ -39,16 +35,12 @@ class MacDecQ(ValueBasedLearner):
 
     def train_step(self, beta: float) -> dict[str, float]:
         episodes, windows = self.sample()
-        histories, batches = [], []
-        for i in range(self.spec.n_agents):
-            # agent i's Mac-CERTs inside each sampled window; its history starts at the window
-            transitions = [within(mac_certs(ep, i), w, ep) for ep, w in zip(episodes, windows)]
-            batches.append(TransitionBatch.of(transitions, self.spec.gamma))
-            points = [np.append(t.start, t.end[-1:]) for t in transitions]
-            histories.append(pad([ep.obs[i][p] for ep, p in zip(episodes, points)]))
+        # agent i's Mac-CERTs inside each sampled window; its history starts at the window
+        batches, histories = zip(*(stacked_rows([cert_rows(ep, w, i, self.spec.gamma) for ep, w in zip(episodes, windows)])
+                                   for i in range(self.spec.n_agents)))
         # the agents' networks (and their target networks) run together; each learns from its own loss
         names = [f"q_{i}" for i in range(self.spec.n_agents)]
-        q, q_target = self.q_values(names, histories)
+        q, q_target = self.q_values(names, list(histories))
         losses = [double_q_loss(q_i, q_next[:, 1:], batch, None, beta)
                   for q_i, q_next, batch in zip(q, q_target, batches)]
         return {f"q_loss_{i}": v for i, v in enumerate(self._optimize_each(names, losses))}

@@ -28,7 +28,8 @@ import torch
 from torch import nn
 
 from learners.base import adam, load_networks_state, networks_state
-from learners.buffers import Episode, Transitions, episode_from_state, episode_state
+from learners.actor_critic import TransitionBatch
+from learners.buffers import Episode, Transitions, episode_from_state, episode_state, mac_certs, pad
 from learners.exploration import LinearSchedule
 from learners.networks import NetGroup
 from learners.targets import crossed, hard_update
@@ -128,6 +129,62 @@ def within(transitions: Transitions, window: Window, episode: Episode) -> Transi
         reward=transitions.reward[keep], duration=transitions.duration[keep],
         start_tick=transitions.start_tick[keep], terminal=transitions.terminal and ends_episode,
     )
+
+
+@dataclass(frozen=True)
+class AgentRows:
+    """One agent's transitions of one sampled window as a Q-update reads them, ready to be stacked.
+
+    ``columns`` (L, 7) float64: start, end, action, reward, gamma**duration,
+    gamma**start tick, 1 on a last transition that ended the task (integers
+    and float32-rounded values survive the float64 round trip unchanged);
+    ``history`` (L+1, obs): the agent's observations at each start and at the
+    last end.
+    """
+
+    columns: np.ndarray
+    history: np.ndarray
+
+    @classmethod
+    def of(cls, transitions: Transitions, obs: np.ndarray, gamma: float) -> "AgentRows":
+        done = np.zeros(len(transitions))
+        if transitions.terminal and len(transitions):
+            done[-1] = 1.0
+        columns = np.column_stack([
+            transitions.start, transitions.end, transitions.action, transitions.reward,
+            gamma ** transitions.duration.astype(np.float64), gamma ** transitions.start_tick.astype(np.float64),
+            done]).astype(np.float64, copy=False)
+        return cls(columns, obs[np.append(transitions.start, transitions.end[-1:])])
+
+
+def cert_rows(episode: Episode, window: Window, agent: int, gamma: float) -> AgentRows:
+    """Agent ``agent``'s Mac-CERTs inside ``window`` (history starting at the window's first transition).
+
+    A whole episode's rows are kept with the episode: a replayed episode is
+    sampled many times, and assembling it again each time was a quarter of a
+    Mac-Dec-Q step.
+    """
+    if window.first_tick != 0 or window.last_tick != int(episode.tick[-1]) - 1:
+        return AgentRows.of(within(mac_certs(episode, agent), window, episode), episode.obs[agent], gamma)
+    key = ("cert_rows", agent, gamma)
+    if key not in episode.squeezed:
+        episode.squeezed[key] = AgentRows.of(mac_certs(episode, agent), episode.obs[agent], gamma)
+    return episode.squeezed[key]
+
+
+def stacked_rows(rows: list[AgentRows]) -> tuple[TransitionBatch, torch.Tensor]:
+    """The padded batch and histories of ``rows`` — what ``TransitionBatch.of`` and ``pad`` give, in two copies."""
+    lengths = np.array([len(r.columns) for r in rows], dtype=np.int64)
+    real = np.arange(int(lengths.max(initial=0))) < lengths[:, None]
+    columns = np.zeros((*real.shape, 7))
+    columns[real] = np.concatenate([r.columns for r in rows])
+    c = torch.from_numpy(columns)
+    batch = TransitionBatch(
+        start=c[..., 0].long(), end=c[..., 1].long(), action=c[..., 2].long(),
+        reward=c[..., 3].float(), discount=c[..., 4].float(), weight=c[..., 5].float(),
+        mask=torch.from_numpy(real).float(), not_done=1.0 - c[..., 6].float(),
+    )
+    return batch, pad([r.history for r in rows])
 
 
 def double_q_loss(q: torch.Tensor, q_target_next: torch.Tensor, batch, allowed_next: torch.Tensor | None,
