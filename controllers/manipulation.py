@@ -570,8 +570,12 @@ class Manipulator(Controller):
         gpos = d.site_xpos[tool.grasp_site].copy()
         grot = d.site_xmat[tool.grasp_site].reshape(3, 3)
         closing = math.atan2(grot[1, 1], grot[0, 1])  # angle of the grasp site's y axis
-        _, r_now = self.arm.ee_pose()
-        yaw = closest_yaw([closing - math.pi / 2, closing + math.pi / 2], ee_yaw(r_now))
+        p_now, r_now = self.arm.ee_pose()
+        # either way closes the same; take the one the wrist reaches turning least relative to the arm, which
+        # sweeps around its base on the way (a half turn would outrun the wrist: the IK trades height for it)
+        base, _ = self.arm.base_pose()
+        sweep = wrap(self._cyl(gpos, base)[1] - self._cyl(p_now, base)[1])
+        yaw = closest_yaw([closing - math.pi / 2, closing + math.pi / 2], ee_yaw(r_now) + sweep)
         rot = top_down(yaw)
         above = gpos + np.array([0.0, 0.0, self.approach])
         carry = np.array([gpos[0], gpos[1], max(goal.carry_height, gpos[2] + self.approach)])

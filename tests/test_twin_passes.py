@@ -7,10 +7,12 @@ the nominal ticks; otherwise the tool goes back to its staging slot.
 
 import math
 
+import numpy as np
 import pytest
 
 from controllers.protocol import Status
 from twin import arena
+from twin.domains.warehouse_twin import TOOL_JITTER, TOOL_YAW_JITTER
 
 
 @pytest.fixture(scope="module")
@@ -125,3 +127,24 @@ def test_an_empty_pass_releases_only_a_turtlebot_waiting_throughout(arena_a):
     team.start(F, 2)  # TurtleBot 1 is at its start
     run_fetch(team)
     assert team.status(F) is Status.FAILED and "not waiting" in team.reason(F)
+
+
+def test_a_pass_sweeping_from_the_last_slot_to_the_first_knocks_no_stack_over():
+    """Both clamps staged on warehouse-b, then a pass of the first: the arm sweeps from slot 1 over the tape
+    measures to slot 0.  The grasp yaw follows the sweep (the gripper is symmetric), so the wrist does not turn
+    half a circle on the way; with the yaw chosen in the world frame alone the IK, at its wrist's speed limit,
+    dipped 10 cm, toppled the tape measures, and every later grasp in slot 0 ended on them."""
+    a = arena.build("warehouse-b")
+    seed = 719128501  # the tools as the Mac-CAC evaluation episode that showed it placed them
+    a.reset(np.random.default_rng(seed), jitter=TOOL_JITTER, yaw_jitter=TOOL_YAW_JITTER)
+    team = a.team(seed=seed % 1_000_003)
+    F = team.fetch
+    stage(team, 1)
+    stage(team, 1)
+    assert [k for _, k in team.staged] == [0, 1]
+    dock(a, team, 1)
+    team.start(F, 2)
+    run_fetch(team)
+    tipped = [t.name for t in a.layout.tools if a.data.xmat[t.body].reshape(3, 3)[2, 2] < 0.97]
+    assert tipped == []
+    assert team.status(F) is Status.SUCCEEDED, team.reason(F)
