@@ -161,7 +161,7 @@ def cert_rows(episode: Episode, window: Window, agent: int, gamma: float) -> Age
     """Agent ``agent``'s Mac-CERTs inside ``window`` (history starting at the window's first transition).
 
     A whole episode's rows are kept with the episode: a replayed episode is
-    sampled many times, and assembling it again each time was a quarter of a
+    sampled many times, and assembling it again each time was an eighth of a
     Mac-Dec-Q step.
     """
     if window.first_tick != 0 or window.last_tick != int(episode.tick[-1]) - 1:
