@@ -2,13 +2,15 @@
 
 Usage: python benchmarks/transfer.py [--scenarios ID ...] [--learners NAME ...] [--episodes N]
            [--eval-episodes M] [--out DIR] [--preset NAME] [--set KEY=VALUE ...] [-o NAME=VALUE ...] [--tag TAG]
-           [--table FILE.md] [--force]
+           [--table FILE.md] [--force] [--resume]
 
 For every scenario × learner the run directory ``OUT/<scenario>/<learner>[-TAG]``
 is reused when it holds a checkpoint (trained by this script or by ``twin
-train --out``); otherwise the learner trains there on the abstract scenario
+train --out``; ``--resume`` first continues its training up to the budget);
+otherwise the learner trains there on the abstract scenario
 (its preset, then ``--episodes``/``--set``; ``-o`` scenario options, e.g.
-``calibration=PATH``).  The greedy policy then plays the same M seeds on the
+``calibration=PATH``).  SIGTERM or Ctrl-C during training stops it at a
+checkpoint (as ``twin train`` does) and the row evaluates that policy.  The greedy policy then plays the same M seeds on the
 scenario it was trained on and on the twin (``fidelity="physics"``, the
 options the twin takes).  The table holds the return (mean ± s.e. over the
 episodes; the warehouse's gamma is 1, so it is also the discounted return),
@@ -33,6 +35,7 @@ import torch
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from learners.buffers import Episode  # noqa: E402
+from learners.cli import StopRequest  # noqa: E402
 from learners.presets import resolve_setup  # noqa: E402
 from learners.runner import episode_seed, load_policy, run_episodes, train  # noqa: E402
 from twin.cli import parse_assignment  # noqa: E402
@@ -65,17 +68,23 @@ class Fidelity:
 
 
 def trained_run(scenario: str, learner: str, run_dir: Path, args: argparse.Namespace) -> Path:
-    """The run's checkpoint: reused if the directory holds one, else trained there now."""
+    """The run's checkpoint: reused if the directory holds one (continued first with --resume), else trained there now."""
     ckpt = run_dir / "checkpoint.pt"
-    if ckpt.exists():
+    if ckpt.exists() and not args.resume:
         print(f"{scenario} {learner}: reusing {ckpt}", flush=True)
         return ckpt
     overrides = dict(args.settings)
     if args.episodes is not None:
         overrides["episodes"] = args.episodes
     setup = resolve_setup(learner, scenario, dict(args.option), args.preset, overrides, args.seed)
-    print(f"{scenario} {learner}: training {setup.run.episodes} episodes -> {run_dir}", flush=True)
-    result = train(setup, run_dir, progress=True)
+    resume = ckpt.exists()
+    print(f"{scenario} {learner}: {'continuing' if resume else 'training'} to {setup.run.episodes} episodes -> {run_dir}",
+          flush=True)
+    with StopRequest() as stop:
+        result = train(setup, run_dir, resume=resume, progress=True, stop_requested=stop.is_set)
+    if not result.finished:
+        print(f"{scenario} {learner}: stopped after {result.episodes} episodes; evaluating that checkpoint "
+              f"(--resume continues it)", flush=True)
     if result.evaluations:
         episode, discounted, _ = result.evaluations[-1]
         print(f"{scenario} {learner}: last training evaluation {discounted:.1f} after {episode} episodes, "
@@ -121,6 +130,8 @@ def main() -> None:
     p.add_argument("--table", type=Path, help="also write the Markdown table here")
     p.add_argument("--force", action="store_true",
                    help="evaluate checkpoints whose scenario version differs (e.g. only its [physics] table changed)")
+    p.add_argument("--resume", action="store_true",
+                   help="continue a run directory's unfinished (or shorter) training before evaluating it")
     args = p.parse_args()
     if args.eval_episodes < 2:
         p.error(f"--eval-episodes must be at least 2 for a standard error, got {args.eval_episodes}")
