@@ -10,8 +10,8 @@ train --out``; ``--resume`` first continues its training up to the budget);
 otherwise the learner trains there on the abstract scenario
 (its preset, then ``--episodes``/``--set``; ``-o`` scenario options, e.g.
 ``calibration=PATH``).  SIGTERM or Ctrl-C during training stops it at a
-checkpoint (as ``twin train`` does) and the row evaluates that policy.  The greedy policy then plays the same M seeds on the
-scenario it was trained on and on the twin (``fidelity="physics"``, the
+checkpoint (as ``twin train`` does) and the row evaluates that policy.  The
+greedy policy then plays the same M seeds on the scenario it was trained on and on the twin (``fidelity="physics"``, the
 options the twin takes).  The table holds the return (mean ± s.e. over the
 episodes; the warehouse's gamma is 1, so it is also the discounted return),
 the share of episodes finished before the horizon, the mean episode length in
@@ -131,7 +131,7 @@ def main() -> None:
     p.add_argument("--force", action="store_true",
                    help="evaluate checkpoints whose scenario version differs (e.g. only its [physics] table changed)")
     p.add_argument("--resume", action="store_true",
-                   help="continue a run directory's unfinished (or shorter) training before evaluating it")
+                   help="continue a run directory's stopped training (same settings and budget) before evaluating it")
     args = p.parse_args()
     if args.eval_episodes < 2:
         p.error(f"--eval-episodes must be at least 2 for a standard error, got {args.eval_episodes}")
