@@ -225,6 +225,10 @@ class Arm:
         self.tree = int(model.body_treeid[model.jnt_bodyid[self.joints[0]]])
         self._q_index, self._ctrl_index = index(self.qadr), index(self.actuators)
         self._grip_index = index(self.gripper_actuators)
+        self._kp = self.kp.tolist()
+        # the scene's arrays, kept: MjData's buffers never move, and each attribute read costs more than the write
+        self._ctrl, self._qvel, self._awake = data.ctrl, data.qvel, data.tree_awake
+        self._wake_dof = int(self.dadr[0])
 
     def q(self) -> np.ndarray:
         return self.data.qpos[self._q_index].copy()
@@ -253,11 +257,15 @@ class Arm:
     def ee_rotation(self) -> np.ndarray:
         return self.data.site_xmat[self.ee].reshape(3, 3).copy()
 
-    def command(self, q_des: np.ndarray, tau_ff: np.ndarray | None = None) -> None:
-        """Servo to q_des; a feed-forward torque is added through the servo's set point."""
-        ctrl = np.asarray(q_des, dtype=float)
+    def command(self, q_des, tau_ff=None) -> None:
+        """Servo to q_des; a feed-forward torque is added through the servo's set point.
+
+        In plain floats (a handful of joints, every tick, where numpy's per-call cost is most of the
+        work): the same sums, q + tau / kp, element by element."""
+        ctrl = q_des.tolist() if isinstance(q_des, np.ndarray) else [float(v) for v in q_des]
         if tau_ff is not None:
-            ctrl = ctrl + np.asarray(tau_ff) / self.kp
+            tau = tau_ff.tolist() if isinstance(tau_ff, np.ndarray) else tau_ff
+            ctrl = [q + t / k for q, t, k in zip(ctrl, tau, self._kp)]
         self._set(self._ctrl_index, ctrl)
 
     def grip(self, opening: float) -> None:
@@ -265,13 +273,15 @@ class Arm:
 
     def _set(self, actuators: slice | np.ndarray, ctrl) -> None:
         """Write set points; an arm asleep while it held still (the scene may let it sleep) wakes when they change."""
-        d = self.data
-        if not d.tree_awake[self.tree]:  # compared in plain floats: a handful of set points, every tick
-            old = d.ctrl[actuators].tolist()
-            new = ctrl.tolist() if isinstance(ctrl, np.ndarray) else [float(ctrl)] * len(old)
+        if not self._awake[self.tree]:  # compared in plain floats: a handful of set points, every tick
+            old = self._ctrl[actuators].tolist()
+            if isinstance(ctrl, np.ndarray):
+                new = ctrl.tolist()
+            else:
+                new = ctrl if isinstance(ctrl, list) else [float(ctrl)] * len(old)
             if any(abs(a - b) > 1e-9 for a, b in zip(old, new)):
-                d.qvel[self.dadr[0]] += 1e-6
-        d.ctrl[actuators] = ctrl
+                self._qvel[self._wake_dof] += 1e-6
+        self._ctrl[actuators] = ctrl
 
     def pad_contacts(self, bodies: set[int]) -> tuple[bool, bool]:
         """Whether each pad touches a geom of one of ``bodies``."""

@@ -41,6 +41,8 @@ try:
 except ImportError:  # pragma: no cover - a dependency
     pin = None
 
+from mink.lie import _lie_ops_c as _lie  # mink's native SE(3) operations, which its FrameTask calls
+
 # -- rotations -------------------------------------------------------------------------------
 
 
@@ -86,6 +88,7 @@ class _Slerp:
         if d < 0:
             q1, d = -q1, -d
         self.q0, self.q1 = q0, q1
+        self.dq = q1 - q0
         self.linear = d > 0.9995
         self.th = 0.0 if self.linear else math.acos(d)
         self.sin_th = 0.0 if self.linear else math.sin(self.th)
@@ -93,8 +96,8 @@ class _Slerp:
     def __call__(self, t: float) -> np.ndarray:
         q0, q1 = self.q0, self.q1
         if self.linear:
-            q = q0 + t * (q1 - q0)
-            return q / np.linalg.norm(q)
+            q = q0 + t * self.dq
+            return q / _norm(q)
         th = self.th
         return (math.sin((1 - t) * th) * q0 + math.sin(t * th) * q1) / self.sin_th
 
@@ -127,11 +130,13 @@ class Gravity:
         self.arm_index = np.array([order[j] for j in arm.joint_names])
         self._arm_rows = index(self.arm_index)
         self.arm = arm
-        self._last_q: np.ndarray | None = None
+        self._qpos = arm.data.qpos
+        self._last_q: list[float] | None = None
         self._last_g: np.ndarray | None = None
+        self._last_g_list: list[float] = []
 
     def q(self) -> np.ndarray:
-        return self.arm.data.qpos[self._q_index].copy()
+        return self._qpos[self._q_index].copy()
 
     def forget(self) -> None:
         """Drop the cached posture (after a reset), so the same state always gives the same torques."""
@@ -140,12 +145,21 @@ class Gravity:
     def __call__(self, q: np.ndarray | None = None) -> np.ndarray:
         if q is not None:
             return pin.computeGeneralizedGravity(self.model, self.data, q)[self.arm_index].copy()
-        q = self.q()
-        # the arm's gravity torques change little between control ticks: recompute when the posture moved
-        if self._last_q is None or max(map(abs, (q - self._last_q).tolist())) > 2e-3:
-            self._last_q = q
-            self._last_g = pin.computeGeneralizedGravity(self.model, self.data, q)[self._arm_rows].copy()
+        self.feed_forward()
         return self._last_g
+
+    def feed_forward(self) -> list[float]:
+        """The arm joints' gravity torques now, as plain floats (the servo adds them every tick).
+
+        They change little between control ticks: recomputed when a joint moved by more than 2e-3."""
+        q = self._qpos[self._q_index]
+        now = q.tolist()
+        last = self._last_q
+        if last is None or any(abs(a - b) > 2e-3 for a, b in zip(now, last)):
+            self._last_q = now
+            self._last_g = pin.computeGeneralizedGravity(self.model, self.data, q)[self._arm_rows].copy()
+            self._last_g_list = self._last_g.tolist()
+        return self._last_g_list
 
     def forward_kinematics(self, q: np.ndarray | None = None, frame: str = "grip") -> tuple[np.ndarray, np.ndarray]:
         """Pose of a frame (in the robot's own base frame) by pinocchio."""
@@ -172,7 +186,7 @@ def gravity_hold(sim: Sim, arm: Arm, mjcf_path) -> Callable[[], None]:
     home = np.array(arm.params.home)
 
     def hold() -> None:
-        arm.command(home, grav())
+        arm.command(home, grav.feed_forward())
 
     return hold
 
@@ -240,6 +254,8 @@ class ArmIK:
                 m, pairs, minimum_distance_from_collisions=0.01, collision_detection_distance=collision_distance)
         self.collision_zone = 0.3  # m above the obstacles' top: below it the collision limit is active
         self._site_id = m.site(self.site).id
+        self._data = self.config.data
+        self._q_index = index(self.qadr)
         self._qp_parts(m)
         self.config.update(q0)
 
@@ -264,6 +280,10 @@ class ArmIK:
         self._limit_h = np.empty(len(self._limit_rows))
         self._n_config = len(config_limit.indices)
         self._velocity_rows: dict[float, np.ndarray] = {}
+        self._velocity_dt: float | None = None  # the step length the velocity rows of _limit_h were written for
+        self._upper = config_limit.upper[self._limit_index]
+        self._lower = config_limit.lower[self._limit_index]
+        self._jac = np.empty((frame_rows, m.nv))  # the site Jacobian, rewritten whole by mj_jacSite
         self._solver_bounds: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._collision_G: np.ndarray | None = None  # the limits' and the collision limit's rows, built at first use
 
@@ -321,17 +341,19 @@ class ArmIK:
 
     @property
     def q(self) -> np.ndarray:
-        return self.config.q[self.qadr].copy()
+        return self._data.qpos[self._q_index].copy()
 
     def ee(self) -> tuple[np.ndarray, np.ndarray]:
         T = self.config.get_transform_frame_to_world(self.site, "site")
         return T.translation().copy(), T.rotation().as_matrix().copy()
 
     def set_target(self, pos: np.ndarray, rot: np.ndarray) -> None:
-        wxyz_xyz = np.empty(7)
+        target = self.frame_task.transform_target_to_world
+        if target is None or target is not getattr(self, "_target", None):  # ours is rewritten in place
+            target = self._target = self.frame_task.transform_target_to_world = self.mink.SE3(wxyz_xyz=np.empty(7))
+        wxyz_xyz = target.wxyz_xyz
         mujoco.mju_mat2Quat(wxyz_xyz[:4], np.ascontiguousarray(rot, dtype=float).reshape(-1))  # as mink.SO3.from_matrix
         wxyz_xyz[4:] = pos
-        self.frame_task.transform_target_to_world = self.mink.SE3(wxyz_xyz=wxyz_xyz)
 
     def step(self, dt: float) -> np.ndarray:
         """One IK step of length dt toward the current target; returns the new arm joint positions."""
@@ -341,30 +363,57 @@ class ArmIK:
             ee_z = self.config.data.site_xpos[self._site_id, 2]
             collision = min(ee_z, target_z) < self.obstacle_top + self.collision_zone  # far above the table no pair is close
         v = self._solve(dt, collision)
-        self.config.integrate_inplace(v, dt)
-        return self.q
+        m, d = self.model, self._data
+        mujoco.mj_integratePos(m, d.qpos, v, dt)  # mink's Configuration.integrate_inplace, call for call
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        if m.neq > 0:
+            mujoco.mj_makeConstraint(m, d)
+        return d.qpos[self._q_index].copy()
+
+    def _frame_residual(self) -> tuple[np.ndarray, np.ndarray, float]:
+        """:meth:`mink.FrameTask.compute_qp_residual` for the end-effector site: the same native calls in the
+        same order, without its per-call frame-name lookups."""
+        task = self.frame_task
+        target = task.transform_target_to_world
+        if target is None:
+            raise self.mink.exceptions.TargetNotSet(type(task).__name__)
+        m, d, site = self.model, self._data, self._site_id
+        xmat = d.site_xmat[site]
+        frame = _lie.xmat_xpos_to_wxyz_xyz(xmat, d.site_xpos[site])
+        jac = self._jac
+        mujoco.mj_jacSite(m, d, jac[:3], jac[3:], site)
+        jac = _lie.se3_rotation_adjoint_from_xmat(xmat) @ jac
+        target = target.wxyz_xyz
+        error = _lie.se3_rminus(target, frame)
+        jacobian = -_lie.se3_jlog(_lie.se3_inverse_multiply(target, frame)) @ jac
+        weighted_error = task.cost * (-task.gain * error)
+        return task.cost[:, None] * jacobian, weighted_error, task.lm_damping * float(weighted_error @ weighted_error)
 
     def _solve(self, dt: float, collision: bool) -> np.ndarray:
         """The velocity :func:`mink.solve_ik` returns for the frame and posture tasks, the configuration and
         velocity limits (and the collision limit if ``collision``), daqp, damping 1e-3 — the same QP, bit for
         bit, with its constant parts kept (:meth:`_qp_parts`)."""
-        config, posture = self.config, self.posture
-        q = config.data.qpos
-        w_frame, e_frame, mu_frame = self.frame_task.compute_qp_residual(config)
-        e_posture = posture.cost * (-posture.gain * (q - posture.target_q))
-        mu = 0.0 + mu_frame + posture.lm_damping * float(e_posture @ e_posture)
+        posture = self.posture
+        q = self._data.qpos
+        w_frame, e_frame, mu_frame = self._frame_residual()
         W, e, n = self._W, self._e, len(w_frame)
+        e_posture = e[n:]
+        np.multiply(posture.cost, -posture.gain * (q - posture.target_q), out=e_posture)
+        mu = 0.0 + mu_frame + posture.lm_damping * float(e_posture @ e_posture)
         W[:n] = w_frame
-        e[:n], e[n:] = e_frame, e_posture
+        e[:n] = e_frame
         H = W.T @ W
         c = -(e @ W)
-        H.flat[:: len(q) + 1] += 1e-3 + mu
-        config_limit = self.limits[0]
+        H.ravel()[:: len(q) + 1] += 1e-3 + mu  # a view: H is a new C-contiguous array
+        gain = self.limits[0].gain
         k, h = self._n_config, self._limit_h
-        idx = self._limit_index
-        h[:k] = config_limit.gain * (config_limit.upper - q)[idx]
-        h[k : 2 * k] = config_limit.gain * (q - config_limit.lower)[idx]
-        h[2 * k :] = self._velocity_h(dt)
+        q_limited = q[self._limit_index]
+        np.multiply(gain, self._upper - q_limited, out=h[:k])
+        np.multiply(gain, q_limited - self._lower, out=h[k : 2 * k])
+        if dt != self._velocity_dt:
+            h[2 * k :] = self._velocity_h(dt)
+            self._velocity_dt = dt
         G = self._limit_rows
         if collision:
             G, h = self._with_collision_rows(h, dt)
@@ -463,8 +512,9 @@ class Manipulator(Controller):
         self.welds = dict(welds or {})  # tool body -> weld equality id
         self.weld_body = int(arm.model.site_bodyid[arm.ee])
         self.reach = reach
-        self.q_des = np.array(arm.params.home, dtype=float)
-        self.q_next = self.q_des.copy()
+        # the servo's set point and the IK's latest output, in plain floats (the servo ramps them every tick)
+        self.q_des = [float(v) for v in arm.params.home]
+        self.q_next = list(self.q_des)
         self.grip_cmd = arm.params.gripper_open
         self.held: object | None = None
         self._weld: int | None = None
@@ -476,8 +526,8 @@ class Manipulator(Controller):
     def _start(self, goal) -> Status | None:
         self.phases: list[tuple] = []
         self.outcome = Status.SUCCEEDED
-        self.q_des = self.arm.q()
-        self.q_next = self.q_des.copy()
+        self.q_des = self.arm.q().tolist()
+        self.q_next = list(self.q_des)
         self.ik.reset(self.q_des)
         pos, rot = self.arm.ee_pose()
         self.ref = (pos, _quat(rot))
@@ -532,8 +582,8 @@ class Manipulator(Controller):
 
     def sync(self) -> None:
         """Take the arm's measured posture as the set point (e.g. after a reset)."""
-        self.q_des = self.arm.q()
-        self.q_next = self.q_des.copy()
+        self.q_des = self.arm.q().tolist()
+        self.q_next = list(self.q_des)
         self.grip_cmd = float(self.arm.data.ctrl[self.arm.gripper_actuators[0]])
 
     # -- servo -------------------------------------------------------------------------------
@@ -541,9 +591,9 @@ class Manipulator(Controller):
     def _servo(self, hold: bool = False) -> None:
         """Ramp the set point toward the IK's latest output and add gravity feed-forward."""
         if not hold:
-            j = (self.ticks - 1) % self.ik_every  # ticks since the last IK step
-            self.q_des = self.q_des + (self.q_next - self.q_des) / (self.ik_every - j)
-        self.arm.command(self.q_des, self.gravity())
+            left = self.ik_every - (self.ticks - 1) % self.ik_every  # ticks to the next IK step
+            self.q_des = [a + (b - a) / left for a, b in zip(self.q_des, self.q_next)]
+        self.arm.command(self.q_des, self.gravity.feed_forward())
         self.arm.grip(self.grip_cmd)
 
     # -- phases --------------------------------------------------------------------------------
@@ -559,8 +609,11 @@ class Manipulator(Controller):
         ang = _rot_error(_mat(q0), rot)
         duration = max(self.min_segment, dist / (self.linear_speed * speed_scale * self.speed),
                        ang / (self.angular_speed * self.speed))
+        # the reference's fixed parts in plain floats: it is worked out on every IK tick
+        dc = (float(c1[0] - c0[0]), float(wrap(c1[1] - c0[1])), float(c1[2] - c0[2]))
         self.segment = {"p0": p0, "q0": q0, "p1": pos, "q1": q1, "r1": _mat(q1), "slerp": _Slerp(q0, q1), "T": duration,
-                        "t": 0.0, "c0": c0, "c1": c1, "base": base, "polar": arc > 0.05}
+                        "t": 0.0, "c0": tuple(c0.tolist()), "dc": dc, "base": (float(base[0]), float(base[1])),
+                        "dp": pos - p0, "polar": arc > 0.05}
 
     @staticmethod
     def _cyl(p: np.ndarray, base: np.ndarray) -> np.ndarray:
@@ -571,13 +624,11 @@ class Manipulator(Controller):
     def _reference(self, seg: dict, s: float) -> np.ndarray:
         """The end-effector reference at progress s: around the base (polar) for sweeps, else straight."""
         if not seg["polar"]:
-            return seg["p0"] + s * (seg["p1"] - seg["p0"])
-        c0, c1 = seg["c0"], seg["c1"]
-        r = c0[0] + s * (c1[0] - c0[0])
-        phi = c0[1] + s * wrap(c1[1] - c0[1])
-        z = c0[2] + s * (c1[2] - c0[2])
-        b = seg["base"]
-        return np.array([b[0] + r * math.cos(phi), b[1] + r * math.sin(phi), z])
+            return seg["p0"] + s * seg["dp"]
+        (r0, phi0, z0), (dr, dphi, dz), (bx, by) = seg["c0"], seg["dc"], seg["base"]
+        r = r0 + s * dr
+        phi = phi0 + s * dphi
+        return np.array([bx + r * math.cos(phi), by + r * math.sin(phi), z0 + s * dz])
 
     def _phase_move(self, pos, rot, tol, what, speed_scale: float = 1.0):
         if self.segment is None:
@@ -593,7 +644,7 @@ class Manipulator(Controller):
             p = self._reference(seg, s)
             q = seg["slerp"](s)
             self.ik.set_target(p, _mat(q))
-            self.q_next = self.ik.step(dt * self.ik_every)
+            self.q_next = self.ik.step(dt * self.ik_every).tolist()
             self.ik_steps += 1
         if seg["t"] < seg["T"]:
             return None
@@ -623,15 +674,15 @@ class Manipulator(Controller):
 
     def _phase_home(self):
         if self.segment is None:
-            self.segment = {"q0": self.q_des.copy(), "q1": np.array(self.arm.params.home, float), "t": 0.0}
+            self.segment = {"q0": np.array(self.q_des), "q1": np.array(self.arm.params.home, float), "t": 0.0}
             dq = np.abs(self.segment["q1"] - self.segment["q0"])
             self.segment["T"] = max(self.min_segment, float(np.max(dq / np.array(self.arm.params.max_velocity))) * 1.6)
         seg = self.segment
         seg["t"] += self.sim.control_dt
         t = min(1.0, seg["t"] / seg["T"])
         s = 10 * t**3 - 15 * t**4 + 6 * t**5
-        self.q_next = seg["q0"] + s * (seg["q1"] - seg["q0"])
-        self.q_des = self.q_next.copy()
+        self.q_next = (seg["q0"] + s * (seg["q1"] - seg["q0"])).tolist()
+        self.q_des = list(self.q_next)
         if seg["t"] >= seg["T"]:
             self.segment = None
             self.ik.reset(self.q_next)
