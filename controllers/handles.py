@@ -89,6 +89,12 @@ class MobileBase:
         self.wheel_limit = float(params.max_speed / params.wheel_radius)
         self.geoms = [g for g in range(model.ngeom) if self._in_tree(model.geom_bodyid[g])]
         self.bodies = [b for b in range(model.nbody) if self._in_tree(b)]
+        # read and written every tick: the scene's arrays kept (MjData's buffers never move) and plain numbers
+        self._qpos, self._qvel, self._ctrl, self._awake = data.qpos, data.qvel, data.ctrl, data.tree_awake
+        self._site_xpos, self._site_xmat = data.site_xpos, data.site_xmat
+        self._pose_slice, self._speed_slice = slice(self.qadr, self.qadr + 7), slice(self.dadr, self.dadr + 6)
+        self._left, self._right = self.actuators
+        self._track, self._wheel_radius = params.track, params.wheel_radius
 
     def _in_tree(self, body: int) -> bool:
         while body != 0:
@@ -101,12 +107,12 @@ class MobileBase:
 
     def pose(self) -> tuple[float, float, float]:
         # plain floats: the controllers call this every tick, where numpy scalars cost more than the maths
-        x, y, _, w, qx, qy, qz = self.data.qpos[self.qadr : self.qadr + 7].tolist()
+        x, y, _, w, qx, qy, qz = self._qpos[self._pose_slice].tolist()
         return x, y, math.atan2(2.0 * (w * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
 
     def speed(self) -> tuple[float, float]:
         """Forward speed (m/s) and yaw rate (rad/s)."""
-        vx, vy, _, _, _, wz = self.data.qvel[self.dadr : self.dadr + 6].tolist()
+        vx, vy, _, _, _, wz = self._qvel[self._speed_slice].tolist()
         _, _, th = self.pose()
         return vx * math.cos(th) + vy * math.sin(th), wz
 
@@ -120,17 +126,16 @@ class MobileBase:
 
     def command(self, v: float, w: float) -> None:
         """Drive at forward speed v and yaw rate w (wheel speeds clipped together)."""
-        p = self.params
-        left = (v - w * p.track / 2.0) / p.wheel_radius
-        right = (v + w * p.track / 2.0) / p.wheel_radius
+        left = (v - w * self._track / 2.0) / self._wheel_radius
+        right = (v + w * self._track / 2.0) / self._wheel_radius
         top = max(abs(left), abs(right))
         if top > self.wheel_limit:
             left, right = left * self.wheel_limit / top, right * self.wheel_limit / top
-        ctrl = self.data.ctrl
-        ctrl[self.actuators[0]] = left
-        ctrl[self.actuators[1]] = right
-        if (left or right) and not self.data.tree_awake[self.tree]:
-            self.data.qvel[self.dadr] += 1e-6  # a sleeping robot (it may sleep while still) wakes to move
+        ctrl = self._ctrl
+        ctrl[self._left] = left
+        ctrl[self._right] = right
+        if (left or right) and not self._awake[self.tree]:
+            self._qvel[self.dadr] += 1e-6  # a sleeping robot (it may sleep while still) wakes to move
 
     def stop(self) -> None:
         self.command(0.0, 0.0)
@@ -146,16 +151,18 @@ class MobileBase:
         In plain Python: n is a handful of tools, checked every tick, and small numpy
         operations cost more than the arithmetic.
         """
-        px, py, pz = self.data.site_xpos[self.basket].tolist()
-        r = self.data.site_xmat[self.basket].tolist()  # row-major: local = R^T (p - pos)
+        px, py, pz = self._site_xpos[self.basket].tolist()
         hx, hy = self._basket_half[0] - margin, self._basket_half[1] - margin
         reach = math.sqrt(hx * hx + hy * hy + max(height, 0.01) ** 2)  # no point inside is farther from the site
         out = []
+        r = None
         for x, y, z in points.tolist() if isinstance(points, np.ndarray) else points:
             x, y, z = x - px, y - py, z - pz
             if abs(x) > reach or abs(y) > reach:  # most tools are nowhere near: skip the rotation
                 out.append(False)
                 continue
+            if r is None:
+                r = self._site_xmat[self.basket].tolist()  # row-major: local = R^T (p - pos)
             lz = x * r[2] + y * r[5] + z * r[8]
             out.append(abs(x * r[0] + y * r[3] + z * r[6]) <= hx and abs(x * r[1] + y * r[4] + z * r[7]) <= hy
                        and -0.01 <= lz <= height)

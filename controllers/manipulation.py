@@ -132,21 +132,19 @@ class Gravity:
         self.arm = arm
         self._qpos = arm.data.qpos
         self._last_q: list[float] | None = None
-        self._last_g: np.ndarray | None = None
-        self._last_g_list: list[float] = []
+        self._last_g: list[float] = []
 
     def q(self) -> np.ndarray:
         return self._qpos[self._q_index].copy()
 
     def forget(self) -> None:
         """Drop the cached posture (after a reset), so the same state always gives the same torques."""
-        self._last_q = self._last_g = None
+        self._last_q = None
 
     def __call__(self, q: np.ndarray | None = None) -> np.ndarray:
         if q is not None:
             return pin.computeGeneralizedGravity(self.model, self.data, q)[self.arm_index].copy()
-        self.feed_forward()
-        return self._last_g
+        return np.array(self.feed_forward())
 
     def feed_forward(self) -> list[float]:
         """The arm joints' gravity torques now, as plain floats (the servo adds them every tick).
@@ -157,9 +155,8 @@ class Gravity:
         last = self._last_q
         if last is None or any(abs(a - b) > 2e-3 for a, b in zip(now, last)):
             self._last_q = now
-            self._last_g = pin.computeGeneralizedGravity(self.model, self.data, q)[self._arm_rows].copy()
-            self._last_g_list = self._last_g.tolist()
-        return self._last_g_list
+            self._last_g = pin.computeGeneralizedGravity(self.model, self.data, q)[self._arm_rows].tolist()
+        return self._last_g
 
     def forward_kinematics(self, q: np.ndarray | None = None, frame: str = "grip") -> tuple[np.ndarray, np.ndarray]:
         """Pose of a frame (in the robot's own base frame) by pinocchio."""

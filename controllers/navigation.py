@@ -106,11 +106,12 @@ class Planner2D:
         self.last_reason = ""
         self.plans = 0
 
-    def _rows(self) -> list[list[float]]:
-        """The clearance raster as nested lists (faster to index from Python than an array)."""
-        if getattr(self, "_raster_rows", None) is None:
-            self._raster_rows = self.map.raster.tolist()
-        return self._raster_rows
+    def _free(self) -> bytes:
+        """Whether each raster cell's clearance is at least the robot's radius plus the margin, row by row:
+        one byte per cell (indexed from Python faster than an array, or nested lists of the clearances)."""
+        if getattr(self, "_free_cells", None) is None:
+            self._free_cells = (self.map.raster >= self.radius + self.margin).tobytes()
+        return self._free_cells
 
     def valid(self, x: float, y: float, others: Sequence[tuple[float, float, float]] = ()) -> bool:
         need = self.radius + self.margin
@@ -151,14 +152,16 @@ class Planner2D:
         sx, sy = start
         need = self.radius + self.margin
         soft = self.map.clearance(sx, sy) < need or not self.valid(sx, sy, others)
-        rows = self._rows()
+        free = self._free()
         inv = 1.0 / self.map.resolution
-        n_i, n_j = len(rows), len(rows[0])
+        n_i, n_j = self.map.raster.shape
         near = [(ox, oy, (need + orad) ** 2) for ox, oy, orad in others]
 
-        def ok(x: float, y: float) -> bool:
+        def ok(state) -> bool:
+            """OMPL's validity check (called some thousand times per plan: one Python call, no more)."""
+            x, y = state[0], state[1]
             i, j = int(y * inv), int(x * inv)
-            if 0 <= i < n_i and 0 <= j < n_j and rows[i][j] >= need:
+            if 0 <= i < n_i and 0 <= j < n_j and free[i * n_j + j]:
                 for ox, oy, r2 in near:
                     if (x - ox) ** 2 + (y - oy) ** 2 < r2:
                         break
@@ -173,7 +176,7 @@ class Planner2D:
 
         ou.RNG.setSeed(int(seed) % (2**31 - 1) + 1)
         ss = og.SimpleSetup(self.space)
-        ss.setStateValidityChecker(lambda s: ok(s[0], s[1]))
+        ss.setStateValidityChecker(ok)
         si = ss.getSpaceInformation()
         # motions are checked every 2.5 cm: finer than the 3 cm margin around the inflated obstacles
         si.setStateValidityCheckingResolution(0.025 / math.hypot(self.map.width, self.map.height))
@@ -183,7 +186,7 @@ class Planner2D:
         b[0], b[1] = float(goal[0]), float(goal[1])
         ss.setStartAndGoalStates(a, b)
         ss.setup()
-        if not ok(sx, sy):
+        if not ok(a):
             self.last_reason = f"start ({sx:.2f}, {sy:.2f}) is in collision (touching an obstacle or another robot)"
             return None
         if si.checkMotion(a, b):

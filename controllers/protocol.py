@@ -19,6 +19,7 @@ MuJoCo, mink, OMPL and pinocchio and nothing about learning.
 from __future__ import annotations
 
 import enum
+from operator import itemgetter
 from typing import Any
 
 import mujoco
@@ -56,12 +57,12 @@ class Sim:
         self.control_dt = self.substeps * model.opt.timestep
         self.ticks = 0
         self.fault: str | None = None
-        self._warning_index = [int(w) for w in self._WARNINGS]
+        self._warning_numbers = data.warning.number  # a view on the scene's counters (MjData's buffers never move)
+        self._watched = itemgetter(*(int(w) for w in self._WARNINGS))
         self._warned = self._warning_count()
 
     def _warning_count(self) -> int:
-        number = self.data.warning.number.tolist()  # plain ints: this runs every control tick
-        return sum(number[i] for i in self._warning_index)
+        return sum(self._watched(self._warning_numbers.tolist()))  # plain ints: this runs every control tick
 
     def reset(self) -> None:
         """After ``mj_resetData``: restart the tick count and the fault watch."""

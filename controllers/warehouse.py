@@ -213,6 +213,7 @@ class WarehouseTeam:
         self._tool_bodies = np.array([t.body for t in layout.tools], dtype=int)
         self._tool_trees = [int(m_.body_treeid[t.body]) for t in layout.tools]
         self._tool_dofs = [int(m_.jnt_dofadr[t.joint]) for t in layout.tools]
+        self._tree_awake, self._xpos, self._qvel = sim.data.tree_awake, sim.data.xpos, sim.data.qvel  # MjData's buffers never move
         self.log: list[str] = []
 
     # -- indices ---------------------------------------------------------------------------------
@@ -452,17 +453,18 @@ class WarehouseTeam:
         (A tool resting still in a robot turning on the spot may fall asleep; asleep, it
         would stay hanging in the air when the robot drives off.)
         """
-        d = self.sim.data
-        awake = d.tree_awake.tolist()  # plain lists: this runs every tick over a handful of tools
+        awake = self._tree_awake.tolist()  # plain lists: this runs every tick over a handful of tools
         asleep = [k for k, tree in enumerate(self._tool_trees) if not awake[tree]]
         if not asleep:
             return
-        points = d.xpos[[self.layout.tools[k].body for k in asleep]].tolist()
-        for bot in self.bots:
-            if awake[bot.tree]:
-                for k, inside in zip(asleep, bot.in_basket_many(points)):
-                    if inside:
-                        d.qvel[self._tool_dofs[k] + 2] += 1e-6  # a nudge wakes it (as MobileBase.command wakes its robot)
+        moving = [bot for bot in self.bots if awake[bot.tree]]
+        if not moving:
+            return
+        points = self._xpos[self._tool_bodies[asleep]].tolist()
+        for bot in moving:
+            for k, inside in zip(asleep, bot.in_basket_many(points)):
+                if inside:
+                    self._qvel[self._tool_dofs[k] + 2] += 1e-6  # a nudge wakes it (as MobileBase.command wakes its robot)
 
     def status(self, agent: int) -> Status:
         c = self.controllers[agent]
