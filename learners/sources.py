@@ -80,31 +80,37 @@ class VectorSlots:
         for slot, seed in seeds.items():
             mask[slot], per_env[slot] = True, seed
         batch = self.vec.reset(per_env, mask)
-        return {slot: _row(batch, slot) for slot in seeds}
+        return dict(zip(seeds, _rows(batch, list(seeds))))
 
     def step(self, slots: Sequence[int], actions: Sequence[np.ndarray]) -> list[Decision]:
         joint = np.zeros((self.vec.num_envs, len(self.vec.agents)), np.int64)
         joint[list(slots)] = np.asarray(actions, np.int64).reshape(len(slots), -1)
         batch = self.vec.step_decision(joint)
-        return [_row(batch, slot) for slot in slots]
+        return _rows(batch, slots)
 
 
-def _row(batch: VectorDecision, b: int) -> Decision:
-    return Decision(
+def _rows(batch: VectorDecision, slots: Sequence[int]) -> list[Decision]:
+    """The given rows of a batch as decisions; each field converted to Python values once for the whole batch."""
+    ready, macro, status = batch.ready.tolist(), batch.macro.tolist(), batch.status.tolist()
+    agent_reward, agent_duration = batch.agent_reward.tolist(), batch.agent_duration.tolist()
+    joint_reward, joint_duration = batch.joint_reward.tolist(), batch.joint_duration.tolist()
+    reward, terminated, truncated, t = (batch.reward.tolist(), batch.terminated.tolist(), batch.truncated.tolist(),
+                                        batch.t.tolist())
+    return [Decision(
         obs=[o[b] for o in batch.obs],
         state=batch.state[b],
-        ready=tuple(batch.ready[b].tolist()),
-        macro=tuple(batch.macro[b].tolist()),
-        status=tuple(batch.status[b].tolist()),
-        agent_reward=tuple(batch.agent_reward[b].tolist()),
-        agent_duration=tuple(batch.agent_duration[b].tolist()),
-        joint_reward=float(batch.joint_reward[b]),
-        joint_duration=int(batch.joint_duration[b]),
-        reward=float(batch.reward[b]),
-        terminated=bool(batch.terminated[b]),
-        truncated=bool(batch.truncated[b]),
-        t=int(batch.t[b]),
-    )
+        ready=tuple(ready[b]),
+        macro=tuple(macro[b]),
+        status=tuple(status[b]),
+        agent_reward=tuple(agent_reward[b]),
+        agent_duration=tuple(agent_duration[b]),
+        joint_reward=joint_reward[b],
+        joint_duration=joint_duration[b],
+        reward=reward[b],
+        terminated=terminated[b],
+        truncated=truncated[b],
+        t=t[b],
+    ) for b in slots]
 
 
 def as_slots(envs: "EnvSlots | Sequence") -> EnvSlots:
