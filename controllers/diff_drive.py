@@ -41,6 +41,9 @@ class DiffDriveTracker(Controller):
         self.vmax, self.wmax, self.amax = p.max_speed, p.max_yaw_rate, p.max_accel
         self.alpha_max = 2.0 * p.max_accel / max(p.track, 1e-3)
         self._v = self._w = 0.0
+        # per-tick constants, worked out once
+        self._dt = sim.control_dt
+        self._dv, self._dw = self.amax * self._dt, self.alpha_max * self._dt
 
     # -- life cycle ------------------------------------------------------------------------
 
@@ -64,19 +67,21 @@ class DiffDriveTracker(Controller):
         self._best = math.inf
         self._best_tick = 0
         self._arrived = False
+        self._last = len(path) - 1
+        self._passed = max(0.08, goal.tolerance)  # a vertex this close counts as reached
         return None
 
     def _step(self) -> Status:
         x, y, th = self.base.pose()
         goal = self.goal
-        last = len(self.path) - 1
+        path, last = self.path, self._last
+        here = (x, y)
         # advance past reached vertices
-        while self.k < last and math.dist(self.path[self.k], (x, y)) < max(0.08, goal.tolerance):
+        while self.k < last and math.dist(path[self.k], here) < self._passed:
             self.k += 1
-        tx, ty = self.path[self.k]
-        dist_end = math.dist((x, y), self.path[last])
-        remaining = math.dist((x, y), (tx, ty)) + self._beyond[self.k]
-        if self.k == last and dist_end < goal.tolerance:
+        tx, ty = path[self.k]
+        remaining = math.dist(here, (tx, ty)) + self._beyond[self.k]
+        if self.k == last and math.dist(here, path[last]) < goal.tolerance:
             self._arrived = True
         if self._arrived:
             if goal.final_yaw is not None and abs(wrap(goal.final_yaw - th)) > 0.05:
@@ -106,7 +111,7 @@ class DiffDriveTracker(Controller):
             progress = remaining + 0.2 * abs(err)
         if progress < self._best - self.stuck_progress:
             self._best, self._best_tick = progress, self.ticks
-        elif (self.ticks - self._best_tick) * self.sim.control_dt > self.stuck_seconds:
+        elif (self.ticks - self._best_tick) * self._dt > self.stuck_seconds:
             self.base.stop()
             return self.fail(f"stuck at ({x:.2f}, {y:.2f}): no progress for {self.stuck_seconds:.0f} s")
         return Status.RUNNING
@@ -159,10 +164,8 @@ class DiffDriveTracker(Controller):
         return ax + t * sx, ay + t * sy
 
     def _drive(self, v: float, w: float) -> None:
-        dt = self.sim.control_dt
         w = max(-self.wmax, min(self.wmax, w))
-        dv = self.amax * dt
-        dw = self.alpha_max * dt
+        dv, dw = self._dv, self._dw
         self._v = min(self._v + dv, max(self._v - dv, v))
         self._w = min(self._w + dw, max(self._w - dw, w))
         self.base.command(self._v, self._w)

@@ -84,6 +84,7 @@ class MobileBase:
         self.basket = _id(model, mujoco.mjtObj.mjOBJ_SITE, prefix + basket_site)
         self.basket_half = np.array(model.site_size[self.basket][:2], dtype=float)
         self._basket_half = tuple(self.basket_half.tolist())
+        self._reach: dict[tuple[float, float], float] = {}  # in_basket_many's reach per (margin, height)
         self.wheels = [_id(model, mujoco.mjtObj.mjOBJ_JOINT, prefix + j) for j in wheel_joints]
         self.actuators = [_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, prefix + a) for a in wheel_actuators]
         self.wheel_limit = float(params.max_speed / params.wheel_radius)
@@ -153,7 +154,9 @@ class MobileBase:
         """
         px, py, pz = self._site_xpos[self.basket].tolist()
         hx, hy = self._basket_half[0] - margin, self._basket_half[1] - margin
-        reach = math.sqrt(hx * hx + hy * hy + max(height, 0.01) ** 2)  # no point inside is farther from the site
+        reach = self._reach.get((margin, height))
+        if reach is None:  # no point inside is farther from the site
+            reach = self._reach[margin, height] = math.sqrt(hx * hx + hy * hy + max(height, 0.01) ** 2)
         out = []
         r = None
         for x, y, z in points.tolist() if isinstance(points, np.ndarray) else points:

@@ -29,6 +29,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from operator import sub
 
 import mujoco
 import numpy as np
@@ -42,6 +43,7 @@ except ImportError:  # pragma: no cover - a dependency
     pin = None
 
 from mink.lie import _lie_ops_c as _lie  # mink's native SE(3) operations, which its FrameTask calls
+from mink.limits.collision_avoidance_limit import compute_contact_normal_jacobian
 
 # -- rotations -------------------------------------------------------------------------------
 
@@ -153,7 +155,7 @@ class Gravity:
         q = self._qpos[self._q_index]
         now = q.tolist()
         last = self._last_q
-        if last is None or any(abs(a - b) > 2e-3 for a, b in zip(now, last)):
+        if last is None or max(map(abs, map(sub, now, last))) > 2e-3:
             self._last_q = now
             self._last_g = pin.computeGeneralizedGravity(self.model, self.data, q)[self._arm_rows].tolist()
         return self._last_g
@@ -288,8 +290,6 @@ class ArmIK:
         """The limits' rows followed by :class:`mink.CollisionAvoidanceLimit`'s (one per geom pair: zero, with an
         infinite bound, when the pair is farther apart than the detection distance), computed as mink does but
         into kept arrays."""
-        from mink.limits.collision_avoidance_limit import compute_contact_normal_jacobian
-
         cl, m, d = self.collision_limit, self.model, self.config.data
         if self._collision_G is None:
             n = len(self._limit_rows)

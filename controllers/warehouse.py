@@ -454,13 +454,14 @@ class WarehouseTeam:
         would stay hanging in the air when the robot drives off.)
         """
         awake = self._tree_awake.tolist()  # plain lists: this runs every tick over a handful of tools
-        asleep = [k for k, tree in enumerate(self._tool_trees) if not awake[tree]]
-        if not asleep:
-            return
         moving = [bot for bot in self.bots if awake[bot.tree]]
         if not moving:
             return
-        points = self._xpos[self._tool_bodies[asleep]].tolist()
+        asleep = [k for k, tree in enumerate(self._tool_trees) if not awake[tree]]
+        if not asleep:
+            return
+        everywhere = self._xpos[self._tool_bodies].tolist()  # every tool's position in one read
+        points = [everywhere[k] for k in asleep]
         for bot in moving:
             for k, inside in zip(asleep, bot.in_basket_many(points)):
                 if inside:
