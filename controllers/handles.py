@@ -146,6 +146,10 @@ class MobileBase:
     def basket_frame(self) -> tuple[np.ndarray, np.ndarray]:
         return self.data.site_xpos[self.basket].copy(), self.data.site_xmat[self.basket].reshape(3, 3).copy()
 
+    def basket_xy(self) -> list[float]:
+        """Where the basket is on the floor plan (x, y), in plain floats."""
+        return self._site_xpos[self.basket, :2].tolist()
+
     def in_basket_many(self, points, margin: float = 0.0, height: float = 0.15) -> list[bool]:
         """:meth:`in_basket` for each of an (n, 3) array (or list) of world points.
 
@@ -239,6 +243,12 @@ class Arm:
         # the scene's arrays, kept: MjData's buffers never move, and each attribute read costs more than the write
         self._ctrl, self._qvel, self._awake = data.ctrl, data.qvel, data.tree_awake
         self._wake_dof = int(self.dadr[0])
+        self._n_grip = len(self.gripper_actuators)
+        joints, grip = self._ctrl_index, self._grip_index
+        follows = isinstance(joints, slice) and isinstance(grip, slice) and joints.stop == grip.start
+        self._joint_and_grip = slice(joints.start, grip.stop) if follows else None
+        self._base_made_of: tuple | None = None  # base_pose's inputs when it was last worked out
+        self._geom_body: list[int] | None = None  # model.geom_bodyid as plain ints, for pad_contacts
 
     def q(self) -> np.ndarray:
         return self.data.qpos[self._q_index].copy()
@@ -250,13 +260,20 @@ class Arm:
         return self.data.qpos[self.gripper_qadr].copy()
 
     def base_pose(self) -> tuple[np.ndarray, np.ndarray]:
-        """The pose of the frame the arm's joints hang from: the base body's pose with its joints at zero."""
+        """The pose of the frame the arm's joints hang from: the base body's pose with its joints at zero.
+
+        Worked out again only when what it is made of changed (a standing arm's base never moves)."""
         m, d = self.model, self.data
         parent = m.body_parentid[self.base]
-        p_rot = d.xmat[parent].reshape(3, 3)
-        rel = np.zeros(9)
-        mujoco.mju_quat2Mat(rel, m.body_quat[self.base])
-        return d.xpos[parent] + p_rot @ m.body_pos[self.base], p_rot @ rel.reshape(3, 3)
+        made_of = (d.xpos[parent].tolist(), d.xmat[parent].tolist(), m.body_pos[self.base].tolist(),
+                   m.body_quat[self.base].tolist())
+        if made_of != self._base_made_of:
+            p_rot = d.xmat[parent].reshape(3, 3)
+            rel = np.zeros(9)
+            mujoco.mju_quat2Mat(rel, m.body_quat[self.base])
+            self._base = (d.xpos[parent] + p_rot @ m.body_pos[self.base], p_rot @ rel.reshape(3, 3))
+            self._base_made_of = made_of
+        return self._base[0].copy(), self._base[1].copy()
 
     def ee_pose(self) -> tuple[np.ndarray, np.ndarray]:
         return self.ee_position(), self.ee_rotation()
@@ -281,6 +298,25 @@ class Arm:
     def grip(self, opening: float) -> None:
         self._set(self._grip_index, opening)
 
+    def command_and_grip(self, q_des, tau_ff, opening: float) -> None:
+        """:meth:`command` then :meth:`grip`, in one write when the gripper's actuators follow the joints'."""
+        if self._joint_and_grip is None:
+            self.command(q_des, tau_ff)
+            self.grip(opening)
+            return
+        ctrl = q_des.tolist() if isinstance(q_des, np.ndarray) else [float(v) for v in q_des]
+        if tau_ff is not None:
+            tau = tau_ff.tolist() if isinstance(tau_ff, np.ndarray) else tau_ff
+            ctrl = [q + t / k for q, t, k in zip(ctrl, tau, self._kp)]
+        n = len(ctrl)
+        ctrl += [float(opening)] * self._n_grip
+        if not self._awake[self.tree]:  # as _set, once for the joints and once for the gripper
+            old = self._ctrl[self._joint_and_grip].tolist()
+            for part in (slice(0, n), slice(n, None)):
+                if any(abs(a - b) > 1e-9 for a, b in zip(old[part], ctrl[part])):
+                    self._qvel[self._wake_dof] += 1e-6
+        self._ctrl[self._joint_and_grip] = ctrl
+
     def _set(self, actuators: slice | np.ndarray, ctrl) -> None:
         """Write set points; an arm asleep while it held still (the scene may let it sleep) wakes when they change."""
         if not self._awake[self.tree]:  # compared in plain floats: a handful of set points, every tick
@@ -299,13 +335,13 @@ class Arm:
         n = d.ncon
         if n == 0:
             return False, False
-        g1 = d.contact.geom1[:n]
-        g2 = d.contact.geom2[:n]
-        gb = self.model.geom_bodyid
-        wanted = np.zeros(self.model.nbody, dtype=bool)
-        wanted[list(bodies)] = True
-        out = []
-        for pad in self.pads:
-            other = np.concatenate([g2[g1 == pad], g1[g2 == pad]])
-            out.append(bool(other.size and wanted[gb[other]].any()))
-        return out[0], out[1]
+        if self._geom_body is None:
+            self._geom_body = self.model.geom_bodyid.tolist()
+        gb = self._geom_body
+        touch = {pad: False for pad in self.pads}
+        for g1, g2 in zip(d.contact.geom1[:n].tolist(), d.contact.geom2[:n].tolist()):  # plain ints: a few dozen
+            if g1 in touch and gb[g2] in bodies:
+                touch[g1] = True
+            if g2 in touch and gb[g1] in bodies:
+                touch[g2] = True
+        return touch[self.pads[0]], touch[self.pads[1]]

@@ -280,6 +280,7 @@ class ArmIK:
         self._n_config = len(config_limit.indices)
         self._velocity_rows: dict[float, np.ndarray] = {}
         self._velocity_dt: float | None = None  # the step length the velocity rows of _limit_h were written for
+        self._limited = index(self._limit_index)
         self._upper = config_limit.upper[self._limit_index]
         self._lower = config_limit.lower[self._limit_index]
         self._jac = np.empty((frame_rows, m.nv))  # the site Jacobian, rewritten whole by mj_jacSite
@@ -405,7 +406,7 @@ class ArmIK:
         H.ravel()[:: len(q) + 1] += 1e-3 + mu  # a view: H is a new C-contiguous array
         gain = self.limits[0].gain
         k, h = self._n_config, self._limit_h
-        q_limited = q[self._limit_index]
+        q_limited = q[self._limited]
         np.multiply(gain, self._upper - q_limited, out=h[:k])
         np.multiply(gain, q_limited - self._lower, out=h[k : 2 * k])
         if dt != self._velocity_dt:
@@ -590,8 +591,7 @@ class Manipulator(Controller):
         if not hold:
             left = self.ik_every - (self.ticks - 1) % self.ik_every  # ticks to the next IK step
             self.q_des = [a + (b - a) / left for a, b in zip(self.q_des, self.q_next)]
-        self.arm.command(self.q_des, self.gravity.feed_forward())
-        self.arm.grip(self.grip_cmd)
+        self.arm.command_and_grip(self.q_des, self.gravity.feed_forward(), self.grip_cmd)
 
     # -- phases --------------------------------------------------------------------------------
 

@@ -424,8 +424,8 @@ class WarehouseTeam:
             return ok
 
         def approach_ok() -> bool:  # TurtleBot i waits at the hand-over spot, and has since the pass's first tick
-            pos, _ = bot.basket_frame()
-            return ctrl.start_ok is not False and self.waiting(i) and math.dist(pos[:2], lay.table_spots[i]) < 0.3
+            return (ctrl.start_ok is not False and self.waiting(i)
+                    and math.dist(bot.basket_xy(), lay.table_spots[i]) < 0.3)
 
         goal = PickPlace(tool, place, release_ok=release_ok, fallback=back, approach_ok=approach_ok,
                          carry_height=self.carry_height(), speed=PASS_SPEED)
