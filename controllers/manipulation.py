@@ -72,7 +72,7 @@ def _norm(v: np.ndarray) -> float:
 
 
 def _rot_error(a: np.ndarray, b: np.ndarray) -> float:
-    c = (np.trace(a.T @ b) - 1.0) / 2.0
+    c = ((a.T @ b).trace() - 1.0) / 2.0  # the method np.trace calls, without its wrapper
     return float(math.acos(max(-1.0, min(1.0, c))))
 
 
