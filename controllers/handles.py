@@ -271,9 +271,10 @@ class Arm:
             p_rot = d.xmat[parent].reshape(3, 3)
             rel = np.zeros(9)
             mujoco.mju_quat2Mat(rel, m.body_quat[self.base])
-            self._base = (d.xpos[parent] + p_rot @ m.body_pos[self.base], p_rot @ rel.reshape(3, 3))
+            self._base_pose = (d.xpos[parent] + p_rot @ m.body_pos[self.base], p_rot @ rel.reshape(3, 3))
             self._base_made_of = made_of
-        return self._base[0].copy(), self._base[1].copy()
+        pos, rot = self._base_pose
+        return pos.copy(), rot.copy()
 
     def ee_pose(self) -> tuple[np.ndarray, np.ndarray]:
         return self.ee_position(), self.ee_rotation()
@@ -289,11 +290,14 @@ class Arm:
 
         In plain floats (a handful of joints, every tick, where numpy's per-call cost is most of the
         work): the same sums, q + tau / kp, element by element."""
-        ctrl = q_des.tolist() if isinstance(q_des, np.ndarray) else [float(v) for v in q_des]
-        if tau_ff is not None:
-            tau = tau_ff.tolist() if isinstance(tau_ff, np.ndarray) else tau_ff
-            ctrl = [q + t / k for q, t, k in zip(ctrl, tau, self._kp)]
-        self._set(self._ctrl_index, ctrl)
+        self._set(self._ctrl_index, self._set_points(q_des, tau_ff))
+
+    def _set_points(self, q_des, tau_ff) -> list[float]:
+        ctrl = q_des.tolist() if isinstance(q_des, np.ndarray) else list(q_des)  # a new list: the caller's stays
+        if tau_ff is None:
+            return ctrl
+        tau = tau_ff.tolist() if isinstance(tau_ff, np.ndarray) else tau_ff
+        return [q + t / k for q, t, k in zip(ctrl, tau, self._kp)]
 
     def grip(self, opening: float) -> None:
         self._set(self._grip_index, opening)
@@ -304,10 +308,7 @@ class Arm:
             self.command(q_des, tau_ff)
             self.grip(opening)
             return
-        ctrl = q_des.tolist() if isinstance(q_des, np.ndarray) else [float(v) for v in q_des]
-        if tau_ff is not None:
-            tau = tau_ff.tolist() if isinstance(tau_ff, np.ndarray) else tau_ff
-            ctrl = [q + t / k for q, t, k in zip(ctrl, tau, self._kp)]
+        ctrl = self._set_points(q_des, tau_ff)
         n = len(ctrl)
         ctrl += [float(opening)] * self._n_grip
         if not self._awake[self.tree]:  # as _set, once for the joints and once for the gripper

@@ -270,7 +270,7 @@ class ArmIK:
                                  "(the IK's QP assumes one coordinate per degree of freedom)")
         config_limit, velocity_limit = self.limits
         posture = self.posture
-        frame_rows = 6
+        frame_rows = self._frame_n = 6
         self._W = np.vstack([np.zeros((frame_rows, m.nv)), posture.cost[:, None] * np.eye(m.nv)])  # frame rows per step
         self._e = np.empty(frame_rows + m.nv)
         self._limit_index = config_limit.indices
@@ -284,6 +284,7 @@ class ArmIK:
         self._upper = config_limit.upper[self._limit_index]
         self._lower = config_limit.lower[self._limit_index]
         self._jac = np.empty((frame_rows, m.nv))  # the site Jacobian, rewritten whole by mj_jacSite
+        self._target_rot = np.empty(9)
         self._solver_bounds: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._collision_G: np.ndarray | None = None  # the limits' and the collision limit's rows, built at first use
 
@@ -353,12 +354,19 @@ class ArmIK:
         mujoco.mju_mat2Quat(wxyz_xyz[:4], np.ascontiguousarray(rot, dtype=float).reshape(-1))  # as mink.SO3.from_matrix
         wxyz_xyz[4:] = pos
 
+    def set_target_quat(self, pos, quat: np.ndarray) -> None:
+        """:meth:`set_target` with the rotation given as a quaternion: the same target as ``set_target(pos,
+        _mat(quat))`` (the quaternion goes through its matrix, as there), into kept arrays."""
+        rot = self._target_rot
+        mujoco.mju_quat2Mat(rot, quat)
+        self.set_target(pos, rot)
+
     def step(self, dt: float) -> np.ndarray:
         """One IK step of length dt toward the current target; returns the new arm joint positions."""
         collision = False
         if self.collision_limit is not None:
-            target_z = self.frame_task.transform_target_to_world.wxyz_xyz[6]
-            ee_z = self.config.data.site_xpos[self._site_id, 2]
+            target_z = self.frame_task.transform_target_to_world.wxyz_xyz.item(6)
+            ee_z = self._data.site_xpos.item(self._site_id, 2)
             collision = min(ee_z, target_z) < self.obstacle_top + self.collision_zone  # far above the table no pair is close
         v = self._solve(dt, collision)
         m, d = self.model, self._data
@@ -369,9 +377,10 @@ class ArmIK:
             mujoco.mj_makeConstraint(m, d)
         return d.qpos[self._q_index].copy()
 
-    def _frame_residual(self) -> tuple[np.ndarray, np.ndarray, float]:
-        """:meth:`mink.FrameTask.compute_qp_residual` for the end-effector site: the same native calls in the
-        same order, without its per-call frame-name lookups."""
+    def _frame_rows(self) -> float:
+        """:meth:`mink.FrameTask.compute_qp_residual` for the end-effector site, its weighted Jacobian and error
+        written into the QP's first rows (``_W``, ``_e``); returns its damping term.  The same native calls in
+        the same order, without its per-call frame-name lookups."""
         task = self.frame_task
         target = task.transform_target_to_world
         if target is None:
@@ -385,8 +394,10 @@ class ArmIK:
         target = target.wxyz_xyz
         error = _lie.se3_rminus(target, frame)
         jacobian = -_lie.se3_jlog(_lie.se3_inverse_multiply(target, frame)) @ jac
-        weighted_error = task.cost * (-task.gain * error)
-        return task.cost[:, None] * jacobian, weighted_error, task.lm_damping * float(weighted_error @ weighted_error)
+        rows = len(jacobian)
+        weighted_error = np.multiply(task.cost, -task.gain * error, out=self._e[:rows])
+        np.multiply(task.cost[:, None], jacobian, out=self._W[:rows])
+        return task.lm_damping * float(weighted_error @ weighted_error)
 
     def _solve(self, dt: float, collision: bool) -> np.ndarray:
         """The velocity :func:`mink.solve_ik` returns for the frame and posture tasks, the configuration and
@@ -394,13 +405,11 @@ class ArmIK:
         bit, with its constant parts kept (:meth:`_qp_parts`)."""
         posture = self.posture
         q = self._data.qpos
-        w_frame, e_frame, mu_frame = self._frame_residual()
-        W, e, n = self._W, self._e, len(w_frame)
-        e_posture = e[n:]
+        mu_frame = self._frame_rows()
+        W, e = self._W, self._e
+        e_posture = e[self._frame_n:]
         np.multiply(posture.cost, -posture.gain * (q - posture.target_q), out=e_posture)
         mu = 0.0 + mu_frame + posture.lm_damping * float(e_posture @ e_posture)
-        W[:n] = w_frame
-        e[:n] = e_frame
         H = W.T @ W
         c = -(e @ W)
         H.ravel()[:: len(q) + 1] += 1e-3 + mu  # a view: H is a new C-contiguous array
@@ -610,7 +619,7 @@ class Manipulator(Controller):
         dc = (float(c1[0] - c0[0]), float(wrap(c1[1] - c0[1])), float(c1[2] - c0[2]))
         self.segment = {"p0": p0, "q0": q0, "p1": pos, "q1": q1, "r1": _mat(q1), "slerp": _Slerp(q0, q1), "T": duration,
                         "t": 0.0, "c0": tuple(c0.tolist()), "dc": dc, "base": (float(base[0]), float(base[1])),
-                        "dp": pos - p0, "polar": arc > 0.05}
+                        "p0_dp": list(zip(p0.tolist(), (pos - p0).tolist())), "polar": arc > 0.05}
 
     @staticmethod
     def _cyl(p: np.ndarray, base: np.ndarray) -> np.ndarray:
@@ -618,14 +627,14 @@ class Manipulator(Controller):
         d = p - base
         return np.array([math.hypot(d[0], d[1]), math.atan2(d[1], d[0]), p[2]])
 
-    def _reference(self, seg: dict, s: float) -> np.ndarray:
+    def _reference(self, seg: dict, s: float) -> list[float]:
         """The end-effector reference at progress s: around the base (polar) for sweeps, else straight."""
         if not seg["polar"]:
-            return seg["p0"] + s * seg["dp"]
+            return [a + s * b for a, b in seg["p0_dp"]]  # p0 + s (p1 - p0), element by element
         (r0, phi0, z0), (dr, dphi, dz), (bx, by) = seg["c0"], seg["dc"], seg["base"]
         r = r0 + s * dr
         phi = phi0 + s * dphi
-        return np.array([bx + r * math.cos(phi), by + r * math.sin(phi), z0 + s * dz])
+        return [bx + r * math.cos(phi), by + r * math.sin(phi), z0 + s * dz]
 
     def _phase_move(self, pos, rot, tol, what, speed_scale: float = 1.0):
         if self.segment is None:
@@ -638,9 +647,7 @@ class Manipulator(Controller):
         if self.ticks % self.ik_every == 0:  # an IK tick
             t = min(1.0, (seg["t"] + dt * self.ik_every) / seg["T"])
             s = 10 * t**3 - 15 * t**4 + 6 * t**5
-            p = self._reference(seg, s)
-            q = seg["slerp"](s)
-            self.ik.set_target(p, _mat(q))
+            self.ik.set_target_quat(self._reference(seg, s), seg["slerp"](s))
             self.q_next = self.ik.step(dt * self.ik_every).tolist()
             self.ik_steps += 1
         if seg["t"] < seg["T"]:
