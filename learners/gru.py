@@ -53,24 +53,31 @@ def _step_backward(live, dout, mm, carry, rz, n, gh, prev, dgi, dgh):
 
 def _recur(gi: torch.Tensor, w_hh: torch.Tensor, b_hh: torch.Tensor, h0: torch.Tensor,
            keep_gates: bool) -> tuple[torch.Tensor, tuple[torch.Tensor, ...]]:
-    """The forward steps: every hidden state (L + 1, G, B, H), ``h0`` first, and the gates backward needs."""
-    H = gi.shape[-1] // 3
+    """The forward steps: every hidden state (L + 1, G, B, H), ``h0`` first, and the gates backward needs.
+
+    Every step writes into buffers allocated once (without ``keep_gates`` the
+    gates share one step's scratch), through views taken once: at these sizes
+    a step's cost is mostly per-operator overhead.
+    """
+    L, G, B, H3 = gi.shape
+    H = H3 // 3
     w_t = w_hh.transpose(1, 2).contiguous()
     bias = b_hh.unsqueeze(1)
-    h = h0
-    hs, rzs, ns, ghs = [h0], [], [], []
-    for gi_t in gi.unbind(0):
-        gh = torch.baddbmm(bias, h, w_t)
-        rz = torch.add(gi_t[..., :2 * H], gh[..., :2 * H]).sigmoid_()
-        n = torch.addcmul(gi_t[..., 2 * H:], rz[..., :H], gh[..., 2 * H:]).tanh_()
-        h = torch.lerp(n, h, rz[..., H:])           # (1 - z) n + z h
-        hs.append(h)
-        if keep_gates:
-            rzs.append(rz)
-            ns.append(n)
-            ghs.append(gh)
-    gates = (torch.stack(rzs), torch.stack(ns), torch.stack(ghs)) if keep_gates else ()
-    return torch.stack(hs), gates
+    hs = gi.new_empty(L + 1, G, B, H)
+    hs[0] = h0
+    kept = L if keep_gates else 1
+    ghs, rzs, ns = gi.new_empty(kept, G, B, H3), gi.new_empty(kept, G, B, 2 * H), gi.new_empty(kept, G, B, H)
+    h = hs.unbind(0)
+    gi_rz, gi_n = gi[..., :2 * H].unbind(0), gi[..., 2 * H:].unbind(0)
+    gh, gh_rz, gh_n = ghs.unbind(0), ghs[..., :2 * H].unbind(0), ghs[..., 2 * H:].unbind(0)
+    rz, r, z, n = rzs.unbind(0), rzs[..., :H].unbind(0), rzs[..., H:].unbind(0), ns.unbind(0)
+    for t in range(L):
+        s = t if keep_gates else 0
+        torch.baddbmm(bias, h[t], w_t, out=gh[s])
+        torch.add(gi_rz[t], gh_rz[s], out=rz[s]).sigmoid_()
+        torch.addcmul(gi_n[t], r[s], gh_n[s], out=n[s]).tanh_()
+        torch.lerp(n[s], h[t], z[s], out=h[t + 1])      # (1 - z) n + z h
+    return hs, (rzs, ns, ghs) if keep_gates else ()
 
 
 class _Recurrence(torch.autograd.Function):
@@ -87,17 +94,20 @@ class _Recurrence(torch.autograd.Function):
         w_hh, out, rz, n, gh = ctx.arrays
         L1, G, B, H = out.shape
         L = L1 - 1
-        dout_np = dout.contiguous().numpy()
-        live = dout_np.reshape(L, G, -1).any(axis=(0, 2))   # e.g. target networks run in the same group
-        dgi, dgh = np.zeros((L, G, B, 3 * H), np.float32), np.zeros((L, G, B, 3 * H), np.float32)
+        dout_np = dout.numpy()                              # (L, G, B, H), strided as it comes
+        live = dout_np.any(axis=(0, 2, 3))                  # e.g. target networks run in the same group
+        # laid out as their consumers read them, so that no gradient is copied to another layout:
+        # dgi as ``gi`` was computed (G, B, L, 3H), dgh as the weight gradient sums it (G, L, B, 3H)
+        dgi, dgh = np.zeros((G, B, L, 3 * H), np.float32), np.zeros((G, L, B, 3 * H), np.float32)
         mm, carry = np.zeros((G, B, H), np.float32), np.zeros((G, B, H), np.float32)
         mm_t, dgh_t = torch.from_numpy(mm), torch.from_numpy(dgh)
         for t in range(L - 1, -1, -1):
-            _step_backward(live, dout_np[t], mm, carry, rz[t], n[t], gh[t], out[t], dgi[t], dgh[t])
-            torch.bmm(dgh_t[t], w_hh, out=mm_t)
-        flat = dgh_t.transpose(0, 1).reshape(G, L * B, 3 * H)
+            _step_backward(live, dout_np[t], mm, carry, rz[t], n[t], gh[t], out[t], dgi[:, :, t], dgh[:, t])
+            torch.bmm(dgh_t[:, t], w_hh, out=mm_t)
+        flat = dgh_t.view(G, L * B, 3 * H)
         prev = torch.from_numpy(out[:-1]).transpose(0, 1).reshape(G, L * B, H)
-        return torch.from_numpy(dgi), torch.bmm(flat.transpose(1, 2), prev), flat.sum(1), torch.from_numpy(mm + carry)
+        return (torch.from_numpy(dgi).permute(2, 0, 1, 3), torch.bmm(flat.transpose(1, 2), prev), flat.sum(1),
+                torch.from_numpy(mm + carry))
 
 
 def stacked_gru(x: torch.Tensor, grus: Sequence[nn.GRU], h0: torch.Tensor | None = None) -> torch.Tensor:

@@ -46,3 +46,25 @@ def test_without_autograd_it_gives_the_same_outputs():
 def test_stacked_grus_must_match():
     with pytest.raises(ValueError, match="equal input and hidden sizes"):
         stacked_gru(torch.zeros(2, 1, 3, 4), [nn.GRU(4, 5, batch_first=True), nn.GRU(4, 6, batch_first=True)])
+
+
+def test_gradients_do_not_depend_on_the_layout_they_arrive_in():
+    """Backward reads the incoming gradient as it is strided (batch-major, time-major, broadcast), copying nothing."""
+    torch.manual_seed(2)
+    grus = [nn.GRU(4, 5, batch_first=True) for _ in range(3)]
+    x = torch.randn(3, 6, 8, 4, requires_grad=True)
+    weight = torch.randn(3, 6, 8, 5)
+    leaves = [x] + [p for g in grus for p in g.parameters()]
+
+    def grads(loss_of) -> list[torch.Tensor]:
+        for t in leaves:
+            t.grad = None
+        loss_of(stacked_gru(x, grus)).backward()
+        return _grads(leaves)
+
+    batch_major = grads(lambda out: (out * weight).sum())
+    time_major = grads(lambda out: (out.transpose(1, 2).contiguous() * weight.transpose(1, 2)).sum())
+    assert all(torch.equal(a, b) for a, b in zip(batch_major, time_major))
+    broadcast = grads(lambda out: out.sum())                 # a stride-0 gradient
+    ones = grads(lambda out: (out * torch.ones_like(out)).sum())
+    assert all(torch.equal(a, b) for a, b in zip(broadcast, ones))
