@@ -527,6 +527,8 @@ class Manipulator(Controller):
         self._weld: int | None = None
         self.log: list[str] = []
         self.ik_steps = 0
+        # each phase kind's step, by the name the waypoints carry ("move" -> _phase_move), looked up once
+        self._phase_steps = {name[len("_phase_"):]: getattr(self, name) for name in dir(self) if name.startswith("_phase_")}
 
     # -- life cycle ---------------------------------------------------------------------------
 
@@ -563,7 +565,7 @@ class Manipulator(Controller):
             self._put_back("nothing to release into any more")
         while self.phases:
             phase = self.phases[0]
-            result = getattr(self, "_phase_" + phase[0])(*phase[1:])
+            result = self._phase_steps[phase[0]](*phase[1:])
             if result is None:  # still running
                 return Status.RUNNING
             self.phases.pop(0)
