@@ -177,6 +177,13 @@ class MobileBase:
 
     def in_basket(self, point: np.ndarray, margin: float = 0.0, height: float = 0.15) -> bool:
         """Whether a world point lies over the basket floor (inside its walls, up to ``height``)."""
+        px, py, _ = self._site_xpos[self.basket].tolist()
+        hx, hy = self._basket_half[0] - margin, self._basket_half[1] - margin
+        # no point inside is farther from the site than the box's half diagonal (+ 1 µm for rounding): a point
+        # beyond it on either floor axis is out, without the rotation (this runs every tick of a pass)
+        reach = math.sqrt(hx * hx + hy * hy + max(height, 0.01) ** 2) + 1e-6
+        if abs(float(point[0]) - px) > reach or abs(float(point[1]) - py) > reach:
+            return False
         pos, rot = self.basket_frame()
         local = rot.T @ (np.asarray(point, dtype=float) - pos)
         return bool(

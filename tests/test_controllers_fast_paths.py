@@ -84,3 +84,19 @@ def test_the_planners_free_cells_are_the_inflated_clearance_raster():
     for x, y in rng.uniform([0.0, 0.0], [grid.width, grid.height], (200, 2)):
         i, j = int(y / grid.resolution), int(x / grid.resolution)
         assert bool(free[i, j]) == planner.valid(x, y)
+
+
+def test_in_basket_is_the_rotated_box_test_near_and_far():
+    _, _, bot, _ = arena.robot_scene("turtlebot2", pose=(1.0, 2.0, 0.7))
+    pos, rot = bot.basket_frame()
+    rng = np.random.default_rng(1)
+    points = pos + rng.normal(0.0, [0.15, 0.15, 0.08], (400, 3))
+    inside = 0
+    for margin, height in [(0.0, 0.15), (0.03, 0.1)]:
+        for p in points:
+            local = rot.T @ (p - pos)
+            plain = (abs(local[0]) <= bot.basket_half[0] - margin and abs(local[1]) <= bot.basket_half[1] - margin
+                     and -0.01 <= local[2] <= height)
+            assert bot.in_basket(p, margin, height) == plain
+            inside += plain
+    assert inside > 20  # the box was hit, not only missed
