@@ -94,14 +94,15 @@ class _Slerp:
         self.linear = d > 0.9995
         self.th = 0.0 if self.linear else math.acos(d)
         self.sin_th = 0.0 if self.linear else math.sin(self.th)
+        self._pairs = list(zip(q0.tolist(), q1.tolist()))
 
-    def __call__(self, t: float) -> np.ndarray:
-        q0, q1 = self.q0, self.q1
+    def __call__(self, t: float) -> np.ndarray | list[float]:
         if self.linear:
-            q = q0 + t * self.dq
+            q = self.q0 + t * self.dq
             return q / _norm(q)
         th = self.th
-        return (math.sin((1 - t) * th) * q0 + math.sin(t * th) * q1) / self.sin_th
+        a, b = math.sin((1 - t) * th), math.sin(t * th)
+        return [(a * x + b * y) / self.sin_th for x, y in self._pairs]  # (a q0 + b q1) / sin(th), element by element
 
 
 def _mat(q: np.ndarray) -> np.ndarray:
