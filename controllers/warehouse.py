@@ -213,7 +213,8 @@ class WarehouseTeam:
         self._tool_bodies = np.array([t.body for t in layout.tools], dtype=int)
         self._tool_trees = [int(m_.body_treeid[t.body]) for t in layout.tools]
         self._tool_dofs = [int(m_.jnt_dofadr[t.joint]) for t in layout.tools]
-        self._tree_awake, self._xpos, self._qvel = sim.data.tree_awake, sim.data.xpos, sim.data.qvel  # MjData's buffers never move
+        self._tree_awake, self._qvel = sim.data.tree_awake, sim.data.qvel  # MjData's buffers never move
+        self._tool_xpos = [sim.data.xpos[t.body] for t in layout.tools]  # each tool's position, a view kept
         self.log: list[str] = []
 
     # -- indices ---------------------------------------------------------------------------------
@@ -460,8 +461,7 @@ class WarehouseTeam:
         asleep = [k for k, tree in enumerate(self._tool_trees) if not awake[tree]]
         if not asleep:
             return
-        everywhere = self._xpos[self._tool_bodies].tolist()  # every tool's position in one read
-        points = [everywhere[k] for k in asleep]
+        points = [self._tool_xpos[k].tolist() for k in asleep]
         for bot in moving:
             for k, inside in zip(asleep, bot.in_basket_many(points)):
                 if inside:
