@@ -17,9 +17,6 @@ team's) as horizontal lines.
 from __future__ import annotations
 
 import argparse
-import csv
-import json
-import math
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -29,6 +26,9 @@ import matplotlib
 matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from run_log import evaluation_rows  # noqa: E402
 
 QUALITY_SHARE = 0.95  # SPEC §9: "reaches ≥ 95 % of the published policy's return"
 
@@ -49,21 +49,11 @@ class Evaluations:
 
 def load_evaluations(run: Path) -> Evaluations:
     """The evaluation rows of ``run/log.csv`` (rows without one are training-only rows)."""
-    config_path, log_path = run / "config.json", run / "log.csv"
-    for path in (config_path, log_path):
-        if not path.is_file():
-            raise ValueError(f"{run} is not a training run directory: {path.name} is missing")
-    episodes, returns, wall = [], [], []
-    with open(log_path, newline="") as f:
-        for row in csv.DictReader(f):
-            value = float(row["eval_return_undiscounted"])
-            if not math.isnan(value):
-                episodes.append(int(row["episode"]))
-                returns.append(value)
-                wall.append(float(row["wall_time"]))
-    if not episodes:
-        raise ValueError(f"{log_path} holds no evaluation yet")
-    return Evaluations(json.loads(config_path.read_text()), episodes, returns, wall)
+    config, rows = evaluation_rows(run, "eval_return_undiscounted")
+    episodes = [int(row["episode"]) for row in rows]
+    returns = [float(row["eval_return_undiscounted"]) for row in rows]
+    wall = [float(row["wall_time"]) for row in rows]
+    return Evaluations(config, episodes, returns, wall)
 
 
 def milestone_table(ev: Evaluations, target: float, every: int) -> str:

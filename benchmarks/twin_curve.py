@@ -17,9 +17,6 @@ both evaluated, every ``--every`` episodes, for RESULTS.md.
 from __future__ import annotations
 
 import argparse
-import csv
-import json
-import math
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -29,6 +26,9 @@ import matplotlib
 matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from run_log import evaluation_rows  # noqa: E402
 
 # Settings that make two runs the same training problem; evaluation and bookkeeping settings may differ.
 SAME_RUN_SETTINGS = ("episodes_per_train", "envs", "epsilon_start", "epsilon_end", "epsilon_decay_episodes",
@@ -58,22 +58,12 @@ class Curve:
 
 def load_curve(run: Path) -> Curve:
     """The evaluations in ``run/log.csv`` (rows without an evaluation are training-only rows)."""
-    config_path, log_path = run / "config.json", run / "log.csv"
-    for path in (config_path, log_path):
-        if not path.is_file():
-            raise ValueError(f"{run} is not a training run directory: {path.name} is missing")
-    episodes, returns, train_returns, wall = [], [], [], []
-    with open(log_path, newline="") as f:
-        for row in csv.DictReader(f):
-            value = float(row["eval_return"])
-            if not math.isnan(value):
-                episodes.append(int(row["episode"]))
-                returns.append(value)
-                train_returns.append(float(row["train_return"]))
-                wall.append(float(row["wall_time"]))
-    if not episodes:
-        raise ValueError(f"{log_path} holds no evaluation yet")
-    return Curve(json.loads(config_path.read_text()), episodes, returns, train_returns, wall)
+    config, rows = evaluation_rows(run, "eval_return")
+    episodes = [int(row["episode"]) for row in rows]
+    returns = [float(row["eval_return"]) for row in rows]
+    train_returns = [float(row["train_return"]) for row in rows]
+    wall = [float(row["wall_time"]) for row in rows]
+    return Curve(config, episodes, returns, train_returns, wall)
 
 
 def check_comparable(twin: Curve, abstract: Curve) -> None:
