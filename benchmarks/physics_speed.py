@@ -1,6 +1,6 @@
 """Physics twin speed: simulated seconds per wall second per warehouse arena, every robot busy.
 
-Usage: python benchmarks/physics_speed.py [--seconds S] [--only SUBSTRING] [--mobile NAME] [--arm NAME] [--profile N]
+Usage: python benchmarks/physics_speed.py [--seconds S] [--only SUBSTRING] [--mobile NAME] [--arm NAME] [--repeat N] [--profile N]
 
 Every robot runs a controller all the time (a scripted team: the Fetch searches tools and passes
 them to TurtleBots waiting at the table; each TurtleBot cycles Go-Tool, Go-W(i), Go-TR, and the
@@ -13,7 +13,11 @@ human takes the tool, which goes back to its stack).  One thread.  Reported per 
 * the raw physics alone in x real time, and the controllers' cost per control tick.
 
 Shares and costs are CPU time (``time.process_time``): on a shared machine wall time also counts
-the other jobs' turns.  ``--profile N`` instead prints, per arena, where the controllers' time goes:
+the other jobs' turns.  ``--repeat N`` measures every arena N times (in N rounds over the arenas, so a
+noisy minute does not fall on one arena only) and prints the median of each figure, with the best run's
+x real beside it: the same code runs the same episodes every time, so the spread is the machine's, and
+the best run is what the code does undisturbed (as ``timeit`` advises).  The target is read on the
+median: what a run on this machine typically gives.  ``--profile N`` instead prints, per arena, where the controllers' time goes:
 the IK, the rest of the arm, tracking, planning and the basket wake checks timed around their entry
 points, then the N controller functions (``controllers/``, mink, daqp) with the most CPU time of their
 own under cProfile (which inflates many small Python calls against a few native ones: read it for ranks).
@@ -28,11 +32,13 @@ import math
 import os
 import platform
 import pstats
+import statistics
 import sys
 import time
 from pathlib import Path
 
 import mujoco
+from tqdm import tqdm
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
@@ -214,6 +220,25 @@ def profile(scenario: str, seconds: float, mobile: str | None, arm: str | None, 
     return out.getvalue()
 
 
+def row(runs: list[dict]) -> str:
+    """One table row: each figure the median over ``runs``; with several runs the best x real beside it."""
+    med = {k: statistics.median(r[k] for r in runs) for k in runs[0] if k != "scenario"}
+
+    def best(key: str) -> str:
+        return f" [{max(r[key] for r in runs):.0f}]" if len(runs) > 1 else ""
+
+    flag = "" if med["x_real_cpu"] >= 100 and med["controller_share"] <= 0.3 else " (below target)"
+    return (f"| {runs[0]['scenario']} | {med['x_real']:.0f}{best('x_real')} | {med['x_real_cpu']:.0f}{best('x_real_cpu')}{flag} | "
+            f"{100 * med['physics_share']:.0f} % | {100 * med['controller_share']:.0f} % "
+            f"(+{100 * med['policy_share']:.0f} % scripted policy) | {med['raw_x_real']:.0f}{best('raw_x_real')} | "
+            f"{med['controller_us_per_tick']:.0f} | {med['passed']:.0f} | {med['delivered']:.0f} |")
+
+
+def _span(values: list[float]) -> str:
+    lo, hi = min(values), max(values)
+    return f"{lo:.2f}" if hi - lo < 0.005 else f"{lo:.2f}–{hi:.2f}"
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--seconds", type=float, default=60.0, help="simulated seconds per arena")
@@ -222,29 +247,40 @@ def main() -> None:
     p.add_argument("--arm", default=None)
     p.add_argument("--timestep", type=float, default=None, help="override [physics] timestep")
     p.add_argument("--control-period", type=float, default=None, help="override [physics] control_period")
+    p.add_argument("--repeat", type=int, default=1, metavar="N",
+                   help="measure each arena N times; print medians, the best x real in brackets")
     p.add_argument("--profile", type=int, default=0, metavar="N", help="print the N costliest controller functions")
     args = p.parse_args()
+    if args.repeat < 1:
+        p.error(f"--repeat must be at least 1 (got {args.repeat})")
     overrides = {k: v for k, v in (("timestep", args.timestep), ("control_period", args.control_period)) if v}
     if args.profile:
         for s in ARENAS:
             if args.only in s:
                 print(profile(s, args.seconds, args.mobile, args.arm, args.profile, **overrides), flush=True)
         return
+    repeat = f", median of {args.repeat} runs (best run in brackets)" if args.repeat > 1 else ""
     print(f"# physics twin speed — {platform.processor() or platform.machine()}, python {platform.python_version()}, "
-          f"mujoco {mujoco.__version__}, {args.seconds:.0f} s simulated per arena, one thread")
+          f"mujoco {mujoco.__version__}, {args.seconds:.0f} s simulated per arena, one thread{repeat}")
     print("| arena | x real time (wall) | x real (CPU time) | physics share (CPU) | controllers share (CPU) | "
           "raw physics x real (CPU) | controllers CPU µs/tick | passes | deliveries |")
     print("|---|---|---|---|---|---|---|---|---|")
-    for s in ARENAS:
-        if args.only not in s:
-            continue
-        r = measure(s, args.seconds, args.mobile, args.arm, **overrides)
-        flag = "" if r["x_real_cpu"] >= 100 and r["controller_share"] <= 0.3 else " (below target)"
-        print(f"| {s} | {r['x_real']:.0f} | {r['x_real_cpu']:.0f}{flag} | {100 * r['physics_share']:.0f} % | "
-              f"{100 * r['controller_share']:.0f} % (+{100 * r['policy_share']:.0f} % scripted policy) "
-              f"| {r['raw_x_real']:.0f} | {r['controller_us_per_tick']:.0f} | {r['passed']} | {r['delivered']} |", flush=True)
+    arenas = [s for s in ARENAS if args.only in s]
+    runs: dict[str, list[dict]] = {s: [] for s in arenas}
+    loads = []
+    with tqdm(total=len(arenas) * args.repeat, desc="arena runs", leave=False, disable=args.repeat == 1) as bar:
+        for _ in range(args.repeat):
+            for s in arenas:
+                runs[s].append(measure(s, args.seconds, args.mobile, args.arm, **overrides))
+                loads.append(os.getloadavg()[0])
+                bar.update()
+                if args.repeat == 1:
+                    print(row(runs[s]), flush=True)
+    if args.repeat > 1:
+        for s in arenas:
+            print(row(runs[s]), flush=True)
     print(f"\nTargets (issue 4): >= 100x real time; controllers <= 30 % of the time.  "
-          f"Load average while measuring: {os.getloadavg()[0]:.2f} (2 cores; other work slows the figures).")
+          f"Load average while measuring: {_span(loads)} (2 cores; other work slows the figures).")
 
 
 if __name__ == "__main__":

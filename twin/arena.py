@@ -28,6 +28,8 @@ registered robot alone on the floor (for tests and new robots).
 Physics settings (``[physics]``): 16 ms steps, implicit-fast integration,
 elliptic friction cones, sleeping of resting bodies (tools; standing mobile
 robots); one controller tick = 0.08 s; one abstract tick = ``tick_seconds``.
+The world's walls are excluded against the arm links that cannot reach them
+(:mod:`twin.contact_filter`: the same trajectories, bit for bit, for less work).
 """
 
 from __future__ import annotations
@@ -50,6 +52,7 @@ from controllers.navigation import Map2D  # noqa: E402
 from controllers.protocol import Sim  # noqa: E402
 from controllers.warehouse import ToolInfo, WarehouseLayout, WarehouseTeam  # noqa: E402
 from twin import robots  # noqa: E402
+from twin.contact_filter import exclude_unreachable  # noqa: E402
 from twin.registry import entry  # noqa: E402
 from twin.scenario import Fields, Scenario, ScenarioFileError, load_scenario  # noqa: E402
 
@@ -446,11 +449,14 @@ def build(
     mobile: str | None = None,
     arm: str | None = None,
     reset: bool = True,
+    skip_unreachable_contacts: bool = True,
     **overrides,
 ) -> Arena:
     """Compose, compile and bind a warehouse arena (robots chosen by registry name).
 
     ``overrides`` replace fields of the scenario's ``[physics]`` table for this arena.
+    ``skip_unreachable_contacts`` excludes the world's walls against the arm links that provably
+    cannot reach them (:mod:`twin.contact_filter`; the trajectories are the same bit for bit, faster).
     """
     root, info = compose(scenario, mobile, arm, **overrides)
     s, cfg, facts = info["scenario"], info["config"], info["facts"]
@@ -463,6 +469,8 @@ def build(
         for body in spec.bodies:
             if body.name in bots_frames:
                 body.sleep = mujoco.mjtSleepPolicy.mjSLEEP_ALLOWED
+        if skip_unreachable_contacts:
+            exclude_unreachable(spec, str(info["arm"].mjcf_path), "fetch/", cfg.fetch_position)
         model = spec.compile()
     except ValueError as exc:
         raise ScenarioFileError(f"{s.path}: the composed physics scene does not compile: {exc}") from exc
