@@ -78,5 +78,5 @@ class MacCenQ(ValueBasedLearner):
     def train_step(self, beta: float) -> dict[str, float]:
         episodes, windows = self.sample()
         joint = joint_rows(episodes, windows, self.spec, self.config.conditional)
-        (q,), (q_target,) = self.q_values(["q"], [joint.history])
+        (q,), (q_target,) = self.q_values(["q"], [joint])
         return {"q_loss": self._optimize("q", double_q_loss(q, q_target[:, 1:], joint.batch, joint.next_allowed, beta))}

@@ -40,6 +40,6 @@ class MacDecQ(ValueBasedLearner):
                   for i in range(self.spec.n_agents)]
         # the agents' networks (and their target networks) run together; each learns from its own loss
         names = [f"q_{i}" for i in range(self.spec.n_agents)]
-        q, q_target = self.q_values(names, [s.history for s in stacks])
+        q, q_target = self.q_values(names, stacks)
         losses = [double_q_loss(q_i, q_next[:, 1:], s.batch, None, beta) for q_i, q_next, s in zip(q, q_target, stacks)]
         return {f"q_loss_{i}": v for i, v in enumerate(self._optimize_each(names, losses))}

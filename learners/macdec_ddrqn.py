@@ -78,7 +78,7 @@ class MacDecDDRQN(ValueBasedLearner):
 
     def train_centralized(self, joint: StackedRows) -> dict[str, float]:
         """The Mac-Cen-Q step on the sampled windows' Mac-JERTs (no hysteresis on the centralized Q)."""
-        (q,), (q_target,) = self.q_values(["cen_q"], [joint.history])
+        (q,), (q_target,) = self.q_values(["cen_q"], [joint])
         loss = double_q_loss(q, q_target[:, 1:], joint.batch, joint.next_allowed, 1.0)
         return {"cen_q_loss": self._optimize("cen_q", loss)}
 
@@ -92,7 +92,7 @@ class MacDecDDRQN(ValueBasedLearner):
         next_actions = [self.agent_part(choice, joint, s, i) for i, s in enumerate(stacks)]
         # the agents' networks (and their target networks) run together; each learns from its own loss
         names = [f"q_{i}" for i in range(self.spec.n_agents)]
-        q, q_target = self.q_values(names, [s.history for s in stacks])
+        q, q_target = self.q_values(names, stacks)
         losses = [double_q_loss(q_i, q_next[:, 1:], s.batch, None, beta, next_action)
                   for q_i, q_next, s, next_action in zip(q, q_target, stacks, next_actions)]
         return {f"q_loss_{i}": v for i, v in enumerate(self._optimize_each(names, losses))}

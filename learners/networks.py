@@ -11,6 +11,7 @@ start at zero, as in the reference implementation.
 
 from __future__ import annotations
 
+import math
 from typing import Sequence
 
 import numpy as np
@@ -18,7 +19,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from learners.gru import stacked_gru
+from learners.gru import Packing, packed_gru, stacked_gru
 
 
 def _linear(n_in: int, n_out: int, activation: str = "leaky_relu") -> nn.Linear:
@@ -175,20 +176,35 @@ class NetGroup:
         if len(kinds) != 1:
             raise ValueError(f"a NetGroup needs networks of one kind, got {sorted(k.__name__ for k in kinds)}")
 
-    def __call__(self, inputs: Sequence[torch.Tensor]) -> list[torch.Tensor]:
-        """``inputs[g]`` (batch, length_g, n_in_g) → ``outputs[g]`` (batch, length_g, n_out_g)."""
+    def __call__(self, inputs: Sequence[torch.Tensor],
+                 row_lengths: Sequence[torch.Tensor] | None = None) -> list[torch.Tensor]:
+        """``inputs[g]`` (batch, length_g, n_in_g) → ``outputs[g]`` (batch, length_g, n_out_g).
+
+        With ``row_lengths[g]`` (batch,), each row's real steps, the rows run
+        packed (:class:`learners.gru.Packing`): steps past a row's length are
+        mostly not computed, and its outputs there mean nothing (mask them).
+        """
         lengths = [x.shape[1] for x in inputs]
         x = torch.stack([_pad_to(x, max(lengths), max(n.n_in for n in self.nets)) for x in inputs])  # (G, B, L, F)
+        if row_lengths is not None:
+            packing = Packing.of(torch.stack(list(row_lengths)), x.shape[2])
+            x = packing.unpack(self._layers(packing.pack(x), lambda h: packed_gru(h, [n.gru for n in self.nets],
+                                                                                  packing)))
+        else:
+            x = self._layers(x, lambda h: stacked_gru(h, [n.gru for n in self.nets]))
+        return [x[g, :, :length, :net.n_out] for g, (net, length) in enumerate(zip(self.nets, lengths))]
+
+    def _layers(self, x: torch.Tensor, gru) -> torch.Tensor:
+        """The stacked layers on (G, ..., F), the recurrent networks' GRU run by ``gru``."""
         if isinstance(self.nets[0], RecurrentNet):
             x = F.leaky_relu(_grouped_linear(x, [n.fc1 for n in self.nets]))
             x = F.leaky_relu(_grouped_linear(x, [n.fc2 for n in self.nets]))
-            x = stacked_gru(x, [n.gru for n in self.nets])
+            x = gru(x)
             x = F.leaky_relu(_grouped_linear(x, [n.fc3 for n in self.nets]))
         else:
             for name in ("fc1", "fc2", "middle", "fc3"):
                 x = F.leaky_relu(_grouped_linear(x, [getattr(n, name) for n in self.nets]))
-        x = _grouped_linear(x, [n.out for n in self.nets])
-        return [x[g, :, :length, :net.n_out] for g, (net, length) in enumerate(zip(self.nets, lengths))]
+        return _grouped_linear(x, [n.out for n in self.nets])
 
 
 def _pad_to(x: torch.Tensor, length: int, width: int) -> torch.Tensor:
@@ -198,12 +214,12 @@ def _pad_to(x: torch.Tensor, length: int, width: int) -> torch.Tensor:
 
 
 def _grouped_linear(x: torch.Tensor, layers: Sequence[nn.Linear]) -> torch.Tensor:
-    """(G, B, L, n_in) through layer g for group g; narrower layers are zero-padded to the widest."""
+    """(G, ..., n_in) through layer g for group g; narrower layers are zero-padded to the widest."""
     n_in, n_out = max(l.in_features for l in layers), max(l.out_features for l in layers)
     weight = torch.stack([l.weight if l.weight.shape == (n_out, n_in) else
                           F.pad(l.weight, (0, n_in - l.in_features, 0, n_out - l.out_features)) for l in layers])
     bias = torch.stack([l.bias if l.out_features == n_out else F.pad(l.bias, (0, n_out - l.out_features))
                         for l in layers])
-    G, B, L, _ = x.shape
-    y = torch.baddbmm(bias.unsqueeze(1), x[..., :n_in].reshape(G, B * L, n_in), weight.transpose(1, 2))
-    return y.view(G, B, L, n_out)
+    rows = math.prod(x.shape[1:-1])
+    y = torch.baddbmm(bias.unsqueeze(1), x[..., :n_in].reshape(x.shape[0], rows, n_in), weight.transpose(1, 2))
+    return y.view(*x.shape[:-1], n_out)

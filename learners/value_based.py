@@ -184,10 +184,12 @@ def cert_rows(episode: Episode, window: Window, agent: int, gamma: float) -> Row
 
 @dataclass(frozen=True)
 class StackedRows:
-    """Rows of a mini-batch stacked and padded: the transitions, the histories, the conditional masks if any."""
+    """Rows of a mini-batch stacked and padded: the transitions, the histories (and their lengths, to run them
+    packed), the conditional masks if any."""
 
     batch: TransitionBatch
     history: torch.Tensor
+    history_lengths: torch.Tensor
     next_allowed: torch.Tensor | None
 
 
@@ -206,7 +208,8 @@ def stacked_rows(rows: list[Rows]) -> StackedRows:
     allowed = None
     if rows and rows[0].next_allowed is not None:
         allowed = pad([r.next_allowed for r in rows], value=True, dtype=torch.bool)
-    return StackedRows(batch, pad([r.history for r in rows]), allowed)
+    history_lengths = torch.from_numpy(np.array([len(r.history) for r in rows], dtype=np.int64))
+    return StackedRows(batch, pad([r.history for r in rows]), history_lengths, allowed)
 
 
 def double_q_loss(q: torch.Tensor, q_target_next: torch.Tensor, batch, allowed_next: torch.Tensor | None,
@@ -269,14 +272,19 @@ class ValueBasedLearner:
         self.targets.append((target, net))
         return net
 
-    def q_values(self, names: list[str], inputs: list[torch.Tensor]) -> tuple[list[torch.Tensor], list[torch.Tensor]]:
-        """The named Q-networks' and their target networks' outputs on ``inputs[k]`` for network ``k``.
+    def q_values(self, names: list[str], stacks: list[StackedRows]) -> tuple[list[torch.Tensor], list[torch.Tensor]]:
+        """The named Q-networks' and their target networks' outputs on the histories of ``stacks[k]`` for network ``k``.
 
-        Each kind runs as one group (:class:`NetGroup`); the targets without
-        autograd (on replayed batches of dozens of episodes, carrying them
-        through the online networks' backward would cost more than their own pass).
+        Each kind runs as one group (:class:`NetGroup`).  The online networks
+        run packed: the padded steps of a history are mostly not computed,
+        forward or backward (the loss masks them).  The targets run padded
+        (without the backward, packing saves nothing at these sizes: a step's
+        cost is its operators' overhead) and without autograd (on replayed
+        batches of dozens of episodes, carrying them through the online
+        networks' backward would cost more than their own pass).
         """
-        q = NetGroup([self.modules[n] for n in names])(inputs)
+        inputs = [s.history for s in stacks]
+        q = NetGroup([self.modules[n] for n in names])(inputs, [s.history_lengths for s in stacks])
         with torch.no_grad():
             q_target = NetGroup([self.modules[f"{n}_target"] for n in names])(inputs)
         return q, q_target
