@@ -303,6 +303,8 @@ def train(setup: TrainSetup, out_dir: Path | str, resume: bool = False, progress
     workers = _rollout_workers(setup)
     train_slots = _episode_slots(setup, run.slots, workers)
     eval_count = min(run.slots, run.eval_episodes)
+    if run.eval_mode == "greedy" and setup.fidelity == "abstract" and not recordings:
+        eval_count = run.eval_episodes   # greedy play draws no random numbers: all in lockstep, the same episodes
     if recordings:  # recorders watch Python environments
         eval_envs = [setup.make_env() for _ in range(eval_count)]
         eval_slots: EnvSlots = PythonSlots(eval_envs)
