@@ -1,13 +1,15 @@
 """A physics option against the arena as it is, step by step on the same states: its cost, and whether it changes anything.
 
-Usage: python benchmarks/physics_ab.py [--ticks N] [--only SUBSTRING] [--reps R] VARIANT [VARIANT ...]
+Usage: python benchmarks/physics_ab.py [--ticks N] [--only SUBSTRING] [--reps R] [--evict MB] VARIANT [VARIANT ...]
 
 The busy scripted team of ``physics_speed.py`` runs the arena as built.  Before each of its MuJoCo steps
 the state is copied into a scratch copy of the arena's model and into one of each variant's, and both
 take that one step, R times each in random order; the least CPU time of each counts (noise only ever
 adds).  Reported per variant: variant / arena CPU time over all steps, the arena's µs per step measured
-so (hot caches: lower than inside the control loop), and on how many steps the variant's result
-(qpos, qvel, warm start, sleep state) differs bit for bit.  Variants (``VARIANTS``):
+so, and on how many steps the variant's result (qpos, qvel, warm start, sleep state) differs bit for bit.
+Steps so timed run on hot caches, faster than inside the control loop, where the controllers' Python
+evicts them between ticks; ``--evict MB`` reads that many megabytes before every timed step to time
+cold steps instead.  Variants (``VARIANTS``):
 
 * ``same``: the arena's own model again (the measurement's own bias, ~1.00);
 * ``no-exclusions``: without :mod:`twin.contact_filter`'s world exclusions (the scene before that filter);
@@ -75,7 +77,7 @@ def _same(d1: mujoco.MjData, d2: mujoco.MjData) -> bool:
     return all(np.array_equal(getattr(d1, f), getattr(d2, f)) for f in ("qpos", "qvel", "qacc_warmstart", "tree_asleep"))
 
 
-def compare(scenario: str, ticks: int, names: list[str], reps: int) -> list[tuple[str, float, float, int, int]]:
+def compare(scenario: str, ticks: int, names: list[str], reps: int, evict_mb: float = 0.0) -> list[tuple[str, float, float, int, int]]:
     a = arena.build(scenario)
     busy = BusyTeam(a)
     m, d, sim = a.model, a.data, a.sim
@@ -89,9 +91,12 @@ def compare(scenario: str, ticks: int, names: list[str], reps: int) -> list[tupl
     steps = 0
     rng = random.Random(0)
     clock = time.process_time
+    other_work = np.ones(int(evict_mb * 1e6) // 8)
 
     def timed(model: mujoco.MjModel, scratch: mujoco.MjData) -> float:
         mujoco.mj_copyData(scratch, m, d)
+        if other_work.size:
+            other_work.sum()  # the caches filled with something else, as the controllers leave them
         t0 = clock()
         mujoco.mj_step(model, scratch)
         return clock() - t0
@@ -129,14 +134,16 @@ def main() -> None:
     p.add_argument("--ticks", type=int, default=300, help="control ticks of the busy team per arena")
     p.add_argument("--only", default="")
     p.add_argument("--reps", type=int, default=3, help="timed steps per state and model (the least counts)")
+    p.add_argument("--evict", type=float, default=0.0, metavar="MB", help="read MB megabytes before each timed step (cold caches)")
     args = p.parse_args()
+    caches = f"cold ({args.evict:g} MB read before each step)" if args.evict else "hot"
     print(f"# physics options on the busy team's states — mujoco {mujoco.__version__}, {args.ticks} control ticks per arena, "
-          f"least of {args.reps} per step; CPU time")
-    print("| arena | variant | variant / arena CPU time | arena µs per step (hot) | steps with other results |")
+          f"least of {args.reps} per step; CPU time; {caches} caches")
+    print("| arena | variant | variant / arena CPU time | arena µs per step | steps with other results |")
     print("|---|---|---|---|---|")
     for s in ARENAS:
         if args.only in s:
-            for n, ratio, us, differ, steps in compare(s, args.ticks, args.variants, args.reps):
+            for n, ratio, us, differ, steps in compare(s, args.ticks, args.variants, args.reps, args.evict):
                 print(f"| {s} | {n} | {ratio:.3f} | {us:.0f} | {differ} of {steps} |", flush=True)
 
 
