@@ -87,7 +87,7 @@ def measure_updates(learner: str, scenario: str, options: dict, updates: int) ->
     played = run_episodes(envs, agent.controller, list(range(32)), "explore", 1.0, np.random.default_rng(0))
     batch = min(run.episodes_per_train, len(played))
     batches = [played[k:k + batch] for k in range(0, len(played) - batch + 1, batch)]
-    agent.update(batches[0], 1.0)  # first call: one-time costs (numba cache load, allocator warm-up)
+    agent.update(batches[0], 1.0)  # first call: one-time costs (numba cache load, first allocations)
     start = time.process_time()
     for k in range(updates):
         agent.update(batches[k % len(batches)], 1.0)

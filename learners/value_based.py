@@ -28,7 +28,6 @@ import torch
 from torch import nn
 
 from learners.actor_critic import TransitionBatch
-from learners.allocator import keep_freed_memory
 from learners.base import adam, load_networks_state, networks_state
 from learners.buffers import Episode, Transitions, episode_from_state, episode_state, mac_certs, pad
 from learners.exploration import LinearSchedule
@@ -249,7 +248,6 @@ class ValueBasedLearner:
     config: QConfig
 
     def __init__(self, replays: tuple[str, ...] = ("main",)) -> None:
-        keep_freed_memory()   # a step's tensors then reuse the last step's memory instead of faulting it in
         self.modules: dict[str, nn.Module] = {}
         self.optimizers: dict[str, torch.optim.Optimizer] = {}
         self.targets: list[tuple[nn.Module, nn.Module]] = []
