@@ -262,6 +262,7 @@ def _comparable(snapshot: dict[str, Any]) -> dict[str, Any]:
     """A snapshot without what may change between sessions of one run (length, rollout processes, software)."""
     out = json.loads(json.dumps(snapshot))
     out["run"].pop("episodes", None)
+    out.get("overrides", {}).pop("episodes", None)   # the length, also when given as --episodes
     out["run"].pop("processes", None)  # the same episodes in any number of processes
     out["run"].pop("vector", None)     # and on the vector kernel or Python environments
     out.pop("software", None)

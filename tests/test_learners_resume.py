@@ -83,3 +83,14 @@ def test_a_stop_request_checkpoints_where_it_stops_and_resume_continues_bit_for_
     assert resumed.finished and rows(pieces / "log.csv") == rows(whole / "log.csv")
     a, b = checkpoint.load(whole / "checkpoint.pt"), checkpoint.load(pieces / "checkpoint.pt")
     assert_same_state(a["learner"], b["learner"], "learner")
+
+
+def test_a_finished_run_resumed_with_more_episodes_continues(tmp_path):
+    """``twin train --episodes N --resume`` lengthens a run (N is recorded as an override, not a new configuration)."""
+    setup = quick_setup("mac_iaicc")
+    setup.run.episodes, setup.overrides = 16, {"episodes": 16}
+    assert train(setup, tmp_path, progress=False).finished
+    longer = quick_setup("mac_iaicc")
+    longer.run.episodes, longer.overrides = 24, {"episodes": 24}
+    resumed = train(longer, tmp_path, resume=True, progress=False)
+    assert resumed.finished and resumed.episodes == 24
