@@ -1,21 +1,47 @@
-"""Mac-IAICC's Warehouse presets run the reference's protocol, not only its hyper-parameters.
+"""Every actor-critic preset runs the reference's protocol, not only its hyper-parameters.
 
-MacroMARL's ``pg_based_main.py`` trains every batch on the first ``train_freq``
-episodes to finish on its ``n_env`` lockstep environments and evaluates by
-sampling the policy without ε (benchmarks/RESULTS.md, "Mac-IAICC against the
-reference, line by line").  A preset that left either at the runner's default
-("every" episode to its end, greedy evaluation) trained and scored another protocol.
+All of MacroMARL's actor-critic commands (Mac-IAC, Mac-CAC, Naive Mac-IACC,
+Mac-IAICC and their primitive IAC/CAC baselines, on Box Pushing, Overcooked
+and Warehouse) go through ``pg_based_main.py`` and the same ``EnvsRunner.run``:
+each batch is the first ``train_freq`` episodes to finish on ``n_env`` lockstep
+environments, and evaluation samples the policy without ε (benchmarks/RESULTS.md,
+"The reference's protocol for every actor-critic preset").  A preset left at the
+runner's defaults ("every" episode to its end, greedy evaluation) trains and
+scores another protocol.  Box Pushing keeps greedy evaluation on purpose: SPEC §9
+measures it against the optimal return, a deterministic policy's figure.  The
+``quick`` presets are test smoke settings, not reference runs, and keep the defaults.
 """
 
 import pytest
 
-from learners.presets import resolve_setup
+from learners.presets import presets, resolve_setup
+
+ACTOR_CRITIC = ("mac_iac", "mac_cac", "naive_mac_iacc", "mac_iaicc")
+CASES = [(learner, p) for learner in ACTOR_CRITIC for p in presets(learner)]
+
+
+def expected_protocol(preset) -> tuple[str, str]:
+    if preset.name == "quick":
+        return "every", "greedy"
+    if preset.scenario == "box-pushing":
+        return "first-finished", "greedy"
+    assert preset.scenario.startswith(("warehouse-", "overcooked-")), f"no protocol rule for {preset.scenario}"
+    return "first-finished", "sample"
+
+
+@pytest.mark.parametrize("learner, chosen", CASES, ids=[f"{learner}/{p.name}" for learner, p in CASES])
+def test_every_actor_critic_preset_follows_the_reference_runner(learner, chosen):
+    setup = resolve_setup(learner, chosen.scenario, preset_name=chosen.name)
+    assert setup.preset == f"{learner}/{chosen.name}"
+    assert (setup.run.collection, setup.run.eval_mode) == expected_protocol(chosen)
+
+
+def test_the_four_learners_have_reference_presets_on_every_domain():
+    scenarios = {(learner, p.scenario.split("-")[0]) for learner, p in CASES if p.name != "quick"}
+    assert scenarios == {(learner, domain) for learner in ACTOR_CRITIC for domain in ("box", "warehouse", "overcooked")}
 
 
 @pytest.mark.parametrize("scenario", ["warehouse-c", "warehouse-e"])
-def test_warehouse_presets_collect_first_finished_and_evaluate_sampled(scenario):
+def test_mac_iaicc_warehouse_batches_equal_the_envs(scenario):
     setup = resolve_setup("mac_iaicc", scenario)
-    assert setup.preset == f"mac_iaicc/{scenario}"
-    assert setup.run.collection == "first-finished"
-    assert setup.run.eval_mode == "sample"
     assert setup.run.slots == setup.run.episodes_per_train     # --n_env equals --train_freq in both commands
