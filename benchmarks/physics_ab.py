@@ -14,6 +14,9 @@ cold steps instead.  Variants (``VARIANTS``):
 * ``same``: the arena's own model again (the measurement's own bias, ~1.00);
 * ``no-exclusions``: without :mod:`twin.contact_filter`'s world exclusions (the scene before that filter);
 * ``walls-off-arm``: the walls collide with nothing of the arm (unproved for the gripper near the west wall);
+* ``shaped-tools``: every tool geom collides with everything, as before the tools' hulls (scenes/objects: the
+  hull massless and inert, the shaped geoms and the arm's geoms with the collision bits they had then);
+* ``pads-condim-3``: the finger pads' contacts without torsional friction (condim 3 instead of 4);
 * ``pyramidal``, ``dense``, ``sparse``, ``no-islands``, ``tolerance-1e-6``: MuJoCo options that change results.
 """
 
@@ -61,10 +64,30 @@ def _walls_off_arm(a: arena.Arena) -> mujoco.MjModel:
     return m
 
 
+def _pads_condim(condim: int):
+    def edit(a: arena.Arena) -> mujoco.MjModel:
+        m = copy.copy(a.model)
+        m.geom_condim[list(a.fetch.pads)] = condim
+        return m
+    return edit
+
+
+def _shaped_tools(a: arena.Arena) -> mujoco.MjModel:
+    m = copy.copy(a.model)
+    geoms = [g for t in a.tools for g in t.geoms if m.geom_contype[g] or m.geom_conaffinity[g]]
+    _set_bits(m, [g for g in geoms if m.geom(g).name.endswith("/hull")], 0, 0)
+    _set_bits(m, [g for g in geoms if not m.geom(g).name.endswith("/hull")], 5, 3)
+    arm = [g for g in range(m.ngeom) if m.body(m.geom_bodyid[g]).name.startswith("fetch/") and m.geom_contype[g]]
+    _set_bits(m, arm, 2, 1)
+    return m
+
+
 VARIANTS = {
     "same": lambda a: copy.copy(a.model),
     "no-exclusions": lambda a: arena.build(a.scenario.id, reset=False, skip_unreachable_contacts=False).model,
     "walls-off-arm": _walls_off_arm,
+    "shaped-tools": _shaped_tools,
+    "pads-condim-3": _pads_condim(3),
     "pyramidal": _option(cone=mujoco.mjtCone.mjCONE_PYRAMIDAL),
     "dense": _option(jacobian=mujoco.mjtJacobian.mjJAC_DENSE),
     "sparse": _option(jacobian=mujoco.mjtJacobian.mjJAC_SPARSE),

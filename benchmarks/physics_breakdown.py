@@ -14,7 +14,10 @@ ticks per arena and reports, per MuJoCo step:
   exactly those, after the broad phase, the bounding-volume trees and the bounding spheres; it is given
   MuJoCo's own bitmask rule here, so nothing changes) and how many of them produced a contact, with the
   K most frequent pairs.  The pairs are counted in a second run of the same (deterministic) episode:
-  the Python callback would slow the timed one.
+  the Python callback would slow the timed one;
+* with ``--sources``: where the contacts come from, per step, by the kinds of the two geoms (a tool, a
+  basket, the table, a finger pad, a wheel, the floor, ...), with the constraint rows they add (each
+  contact's ``dim``) — counted in that second run too.
 """
 
 from __future__ import annotations
@@ -70,6 +73,25 @@ def _run(scenario: str, ticks: int, mobile: str | None, arm: str | None, step) -
     return a
 
 
+def geom_kind(m: mujoco.MjModel, g: int) -> str:
+    """What a geom is, for grouping contacts: ``floor``, ``wall``, ``table``, ``tool``, ``basket``, ``finger pad``, ..."""
+    name = m.geom(g).name
+    body = m.body(m.geom_bodyid[g]).name
+    if m.geom_bodyid[g] == 0:
+        return "floor" if name == "floor" else "wall"
+    prefix = (name or body).split("/")[0]
+    if prefix.startswith("tool_"):
+        return "tool"
+    if prefix.startswith("turtlebot_"):
+        for kind in ("basket", "wheel", "caster"):
+            if kind in name:
+                return kind
+        return "mobile base"
+    if prefix == "fetch":
+        return "finger pad" if "pad" in name else "arm"
+    return prefix.rstrip("_0123456789")
+
+
 def breakdown(scenario: str, ticks: int, mobile: str | None, arm: str | None) -> dict:
     totals: collections.Counter = collections.Counter()
     most = {"iterations": 0}
@@ -94,6 +116,9 @@ def breakdown(scenario: str, ticks: int, mobile: str | None, arm: str | None) ->
     contype, conaffinity = m.geom_contype.tolist(), m.geom_conaffinity.tolist()
     tested: collections.Counter = collections.Counter()
     touching: collections.Counter = collections.Counter()
+    kinds = [geom_kind(a.model, g) for g in range(a.model.ngeom)]
+    sources: collections.Counter = collections.Counter()  # (kind, kind) -> contacts over the measured steps
+    source_rows: collections.Counter = collections.Counter()
     stepping = [False]  # count the pairs of the measured steps only (not of the warm-up or a tool's move)
 
     def contact_filter(_m, _d, g1: int, g2: int) -> int:
@@ -107,7 +132,12 @@ def breakdown(scenario: str, ticks: int, mobile: str | None, arm: str | None) ->
         mujoco.mj_step(m2, d2)
         stepping[0] = False
         n = d2.ncon
-        touching.update({(min(g1, g2), max(g1, g2)) for g1, g2 in zip(d2.contact.geom1[:n].tolist(), d2.contact.geom2[:n].tolist())})
+        g1s, g2s = d2.contact.geom1[:n].tolist(), d2.contact.geom2[:n].tolist()
+        touching.update({(min(g1, g2), max(g1, g2)) for g1, g2 in zip(g1s, g2s)})
+        for g1, g2, dim in zip(g1s, g2s, d2.contact.dim[:n].tolist()):
+            key = tuple(sorted((kinds[g1], kinds[g2])))
+            sources[key] += 1
+            source_rows[key] += dim
 
     mujoco.set_mjcb_contactfilter(contact_filter)
     try:
@@ -120,7 +150,8 @@ def breakdown(scenario: str, ticks: int, mobile: str | None, arm: str | None) ->
 
     pairs = [(name(g1), name(g2), n, touching[g1, g2]) for (g1, g2), n in tested.most_common()]
     return {"model": m, "step_us": step / steps_timed * 1e6, "shares": shares, "totals": totals,
-            "most_iterations": most["iterations"], "pairs": pairs, "idle_pairs": [p for p in pairs if not p[3]]}
+            "most_iterations": most["iterations"], "pairs": pairs, "idle_pairs": [p for p in pairs if not p[3]],
+            "sources": [(k, n / totals["steps"], source_rows[k] / totals["steps"]) for k, n in sources.most_common()]}
 
 
 def main() -> None:
@@ -130,6 +161,7 @@ def main() -> None:
     p.add_argument("--mobile", default=None)
     p.add_argument("--arm", default=None)
     p.add_argument("--pairs", type=int, default=0, metavar="K", help="list the K geom pairs most often tested")
+    p.add_argument("--sources", action="store_true", help="list contacts per step by the kinds of geoms touching")
     args = p.parse_args()
     print(f"# raw physics breakdown — mujoco {mujoco.__version__}, busy team, {args.ticks} control ticks per arena")
     print("| arena | nv / ngeom / nbody | µs per step (timers on) | " + " | ".join(s.lower() for s in STAGES)
@@ -148,11 +180,17 @@ def main() -> None:
               + f" | {t['contacts'] / n:.1f} | {t['rows'] / n:.1f} | {t['islands'] / n:.2f} | {t['trees_awake'] / n:.1f} / "
               f"{t['dofs_awake'] / n:.1f} | {t['iterations'] / n:.2f} ({r['most_iterations']}) | {tested / n:.1f} | "
               f"{len(r['pairs'])}, {len(r['idle_pairs'])} |", flush=True)
-        if args.pairs:
+        if args.pairs or args.sources:
             lists.append((s, r))
     if m is not None:
         print(f"\nSolver limits: opt.iterations {m.opt.iterations}, ls_iterations {m.opt.ls_iterations}, tolerance {m.opt.tolerance:g}.")
     for s, r in lists:
+        if args.sources:
+            print(f"\n## {s}: contacts per step by source (contacts, constraint rows)")
+            for (k1, k2), n, rows in r["sources"]:
+                print(f"- {k1} / {k2}: {n:.2f}, {rows:.1f}")
+        if not args.pairs:
+            continue
         print(f"\n## {s}: geom pairs most often tested (steps tested, steps touching)")
         for g1, g2, n, k in r["pairs"][: args.pairs]:
             print(f"- {g1} / {g2}: {n}, {k}")

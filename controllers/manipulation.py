@@ -10,7 +10,8 @@
   velocity and collision-avoidance limits (daqp).
 * :class:`Manipulator` — the controller.  Goals: :class:`Reach` (move the end
   effector to a pose), :class:`Home`, :class:`PickPlace` (pre-grasp, grasp,
-  close until both pads touch the tool — then a weld may assist —, lift, carry
+  close until both pads touch the tool — then a weld holds it and the fingers
+  stand just off it, so the pads make no contacts while it is carried —, lift, carry
   over the place, lower, check the release guard, release, retract, home).  A
   release guard that fails puts the tool back at the fallback place instead
   and ends ``failed``; so does an approach check that turns false while the
@@ -500,6 +501,7 @@ class Manipulator(Controller):
     retract = 0.15  # m up after a release
     guard_patience = 0.5  # s a refusing release guard is asked again before the tool is put back
     ik_period = 0.16  # s between IK steps (a whole number of control ticks; set points ramp in between)
+    pad_clearance = 0.002  # m each finger stands off a tool the weld holds (no squeeze, no pad contacts)
 
     def __init__(
         self,
@@ -729,6 +731,11 @@ class Manipulator(Controller):
             self.segment = None
             self.held = tool
             self._attach(tool)
+            if self._weld is not None:
+                # the weld holds the tool from here: the fingers stop squeezing and stand just off it, so the
+                # pads make no contacts while it is carried (they were ~20 % of a step on warehouse-d;
+                # benchmarks/RESULTS.md, "Physics twin speed, fourth pass")
+                self.grip_cmd = min(arm.params.gripper_open, float(max(arm.gripper_q())) + self.pad_clearance)
             self.log.append(f"grasped {getattr(tool, 'name', tool)} (both pads touch)")
             return True
         if seg["t"] > 1.2:

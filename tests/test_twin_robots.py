@@ -73,6 +73,8 @@ def test_a_malformed_mobile_robot_is_a_clear_error(tmp_path, edit_xml, edit_toml
          "actuator 'elbow_flex' .* does not drive joint 'elbow_flex_joint'"),
         (lambda s: s, lambda s: s.replace('home = [0.0, 0.30,', 'home = [0.0, 0.90,'), "outside the range of 'torso_lift_joint'"),
         (lambda s: s.replace('name="grip"', 'name="tcp"'), lambda s: s, "site 'grip'"),
+        (lambda s: s.replace('<geom name="palm" type="box"', '<geom name="palm" conaffinity="1" type="box"'), lambda s: s,
+         "collision geom 'palm' .* must have contype bit 2 and conaffinity 0"),
     ],
 )
 def test_a_malformed_arm_is_a_clear_error(tmp_path, edit_xml, edit_toml, message):

@@ -38,6 +38,10 @@ import numpy as np
 from twin.scenario import Fields, ScenarioFileError
 
 KINDS = ("mobile", "arm")
+# An arm's collision bit (scenes/objects: a tool's shaped geoms touch only geoms with this contype bit,
+# its hull the world): every collision geom of an arm has it and accepts no bit (conaffinity 0), or it
+# would touch the hull, which encloses the shape (and itself).
+ARM_CONTYPE_BIT = 2
 CONTROLLERS = {
     "mobile": ("diff_drive", "navigation"),
     "arm": ("manipulation",),
@@ -322,6 +326,12 @@ def _arm(f: Fields, frames: Fields, check: "_Checker", model, common: dict) -> R
         _check_position_servo(model, aid, name, check.path)
     for p in pads:
         check.geom(p, "gripper.pads")
+    for g in range(model.ngeom):
+        if _collides(model, g) and (not model.geom_contype[g] & ARM_CONTYPE_BIT or model.geom_conaffinity[g]):
+            raise RobotModelError(
+                f"robot {name!r}: collision geom {model.geom(g).name or g!r} in {check.path} must have contype bit "
+                f"{ARM_CONTYPE_BIT} and conaffinity 0 (has {model.geom_contype[g]} / {model.geom_conaffinity[g]}): a tool's "
+                f"shape touches only geoms with that bit, its hull, which encloses the shape, what accepts theirs")
     return RobotSpec(
         **common,
         frames={"base": frames.get("base", str), "end_effector": ee},

@@ -3,6 +3,8 @@
   Frame: origin at the centre of the bottom face, x and y along the sides.
   Site "grasp": where the finger pads close (along its y axis), approached from
   above (-z).  The scene composer attaches the tool with a free joint.
+  The case is one box: it is its own hull, touching the arm (contype 2) and the world alike,
+  where the clamp and the drill split theirs in two (shape for the arm, hull for the world).
 -->
 <mujoco model="tape_measure">
   <default>

@@ -17,8 +17,10 @@
   * Actuators: position servos whose force ranges are the URDF efforts; the
     controllers add gravity compensation computed with pinocchio from this file.
 
-  Geom classes: the robot's geoms have contype 2 / conaffinity 1, so the robot
-  collides with the world (tools, table, TurtleBots) but not with itself.
+  Geom classes: the robot's geoms have contype 2 / conaffinity 0, so the robot
+  collides with the world (tools, table, TurtleBots: their conaffinity has bit 2) but
+  not with itself, and not with a tool's hull (conaffinity 1): the arm touches a tool's
+  shaped geoms, the world its bounding box (scenes/objects).
 -->
 <mujoco model="fetch">
   <compiler angle="radian" autolimits="true"/>
@@ -26,7 +28,7 @@
 
   <default>
     <default class="fetch">
-      <geom contype="2" conaffinity="1" rgba="0.86 0.86 0.86 1" density="0" condim="3" friction="0.8 0.005 0.0001"/>
+      <geom contype="2" conaffinity="0" rgba="0.86 0.86 0.86 1" density="0" condim="3" friction="0.8 0.005 0.0001"/>
       <joint damping="1" armature="0.02"/>
       <default class="fetch_visual">
         <geom contype="0" conaffinity="0" group="1"/>

@@ -8,7 +8,8 @@
   used by franka_description / MuJoCo Menagerie (Apache-2.0) and are approximate.  The hand:
   fingers 0-0.04 m each, 70 N continuous force; the site "grip" lies between the pads,
   its x axis along the approach (the flange's z), its y axis along the closing direction.
-  Geoms: contype 2 / conaffinity 1, as the Fetch (collides with the world, not itself).
+  Geoms: contype 2 / conaffinity 0, as the Fetch (collides with the world and a tool's shape,
+  not with itself or a tool's hull).
   The finger drives' reflected inertia (armature 0.3 kg) and damping (60 N s/m) are not
   published; they are the Fetch gripper's ratio, and with the 0.1 / 20 first used the
   position-servoed fingers lost grasps at the scenes' 16 ms steps (benchmarks/RESULTS.md).
@@ -18,7 +19,7 @@
   <option cone="elliptic" integrator="implicitfast"/>
   <default>
     <default class="panda">
-      <geom contype="2" conaffinity="1" density="0" condim="3" rgba="0.25 0.25 0.27 1" friction="0.8 0.005 0.0001"/>
+      <geom contype="2" conaffinity="0" density="0" condim="3" rgba="0.25 0.25 0.27 1" friction="0.8 0.005 0.0001"/>
       <joint type="hinge" axis="0 0 1" damping="1"/>
       <default class="panda_white">
         <geom rgba="0.95 0.95 0.95 1"/>
