@@ -10,11 +10,15 @@ runner's defaults ("every" episode to its end, greedy evaluation) trains and
 scores another protocol.  Box Pushing keeps greedy evaluation on purpose: SPEC §9
 measures it against the optimal return, a deterministic policy's figure.  The
 ``quick`` presets are test smoke settings, not reference runs, and keep the defaults.
+Each learner also trains under that protocol with a batch larger than its row of
+environments (``ma_iac_bp12``: 16 episodes on 8), which the reference allows.
 """
 
 import pytest
 
+from learners import checkpoint
 from learners.presets import presets, resolve_setup
+from learners.runner import train
 
 ACTOR_CRITIC = ("mac_iac", "mac_cac", "naive_mac_iacc", "mac_iaicc")
 CASES = [(learner, p) for learner in ACTOR_CRITIC for p in presets(learner)]
@@ -45,3 +49,14 @@ def test_the_four_learners_have_reference_presets_on_every_domain():
 def test_mac_iaicc_warehouse_batches_equal_the_envs(scenario):
     setup = resolve_setup("mac_iaicc", scenario)
     assert setup.run.slots == setup.run.episodes_per_train     # --n_env equals --train_freq in both commands
+
+
+@pytest.mark.parametrize("learner", ACTOR_CRITIC)
+def test_each_learner_trains_with_its_presets_protocol_on_fewer_envs_than_a_batch(learner, tmp_path):
+    short = {"episodes": 12, "eval_every": 4, "eval_episodes": 2, "episodes_per_train": 4, "envs": 2}
+    setup = resolve_setup(learner, "warehouse-a", overrides=short)
+    assert (setup.run.collection, setup.run.eval_mode) == ("first-finished", "sample")
+    result = train(setup, tmp_path, progress=False)
+    assert result.finished and [e[0] for e in result.evaluations] == [0, 4, 8, 12]
+    state = checkpoint.load(tmp_path / "checkpoint.pt")["runner"]
+    assert state["episodes"] == 12 and state["started"] >= 12     # batches of 4 from 2 restarting envs
