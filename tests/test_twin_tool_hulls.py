@@ -1,8 +1,9 @@
-"""Tools touch the arm with their shape and the world with one box (issue 4: fewer contacts).
+"""Tools touch the arm and each other with their shape and the world with one box (issue 4: fewer contacts).
 
 A tool's hull must be the bounding box of its shaped geoms and add no mass; the collision bits must let
-the shaped geoms touch the arm only and the hull the world only; a clamp lying on the table rests on its
-hull, 4 contact points at the table's height (its three shaped boxes made 12).
+the shaped geoms touch the arm and other tools' shapes only, and the hull the world only (so tools nest
+in a basket as their shapes allow); a clamp lying on the table rests on its hull, 4 contact points at
+the table's height (its three shaped boxes made 12).
 """
 
 import mujoco
@@ -47,28 +48,28 @@ def _collide(m, g1, g2) -> bool:
     return bool(m.geom_contype[g1] & m.geom_conaffinity[g2] or m.geom_contype[g2] & m.geom_conaffinity[g1])
 
 
-def test_shapes_touch_only_the_arm_and_hulls_only_the_world():
+def test_shapes_touch_the_arm_and_other_shapes_and_hulls_only_the_world():
     a = arena.build("warehouse-a", reset=False)
     m = a.model
     arm = {g for g in range(m.ngeom) if m.body(m.geom_bodyid[g]).name.startswith("fetch/") and m.geom_contype[g]}
     assert set(a.fetch.pads) <= arm
-    tool_geoms = {g for t in a.tools for g in t.geoms}
+    tool_geoms = {g for t in a.tools for g in t.geoms if m.geom_contype[g] or m.geom_conaffinity[g]}
     others = [g for g in range(m.ngeom) if g not in tool_geoms and (m.geom_contype[g] or m.geom_conaffinity[g])]
     world = {m.geom(n).id for n in ("floor", "table/top", "turtlebot_0/basket_floor", "turtlebot_0/basket_wall_px", "wall_west")}
-    hulls = [m.geom(f"{t.name}/hull").id for t in a.tools if t.type_name != "tape measure"]
+    hulls = {g for g in tool_geoms if m.geom(g).name.endswith("/hull")}
+    shapes = tool_geoms - hulls  # the tape measure's single box is both
     for tool in a.tools:
-        for g in tool.geoms:
-            if not (m.geom_contype[g] or m.geom_conaffinity[g]):
-                continue
+        own = set(tool.geoms)
+        for g in own & tool_geoms:
             touches = {h for h in others if _collide(m, h, g)}
+            tools = {h for h in tool_geoms - own if _collide(m, h, g)}
             name = m.geom(g).name
-            if name.endswith("/hull"):
-                assert not touches & arm and world <= touches, name
-                assert all(_collide(m, g, h) for h in hulls), name  # tools lie on each other
-            elif tool.type_name == "tape measure":  # one box: its own hull, touching the arm and the world
-                assert arm | world <= touches, name
+            if g in hulls:
+                assert not touches & arm and world <= touches and not tools, name
+            elif tool.type_name == "tape measure":  # one box: its own hull and shape
+                assert arm | world <= touches and tools == shapes - own, name
             else:
-                assert touches == arm, name
+                assert touches == arm and tools == shapes - own, name
 
 
 def test_a_clamp_on_the_table_rests_on_its_hull_with_four_contacts():

@@ -6,30 +6,31 @@
   (across the 30 mm bar), approached from above.
 
   Collision geometry in two parts (benchmarks/RESULTS.md, "Physics twin speed, fourth pass"):
-  the shaped boxes ("tool_grip": contype 0, conaffinity 2) touch only the arm (contype 2),
-  so the pads close on the bar and the hand passes the jaws as on the real clamp; to the
-  world (basket, table, floor, other tools: contype 1 or 4) the clamp is one box, its bounding
-  box ("tool_hull", massless, hidden, conaffinity 1, which no arm geom's contype has): lying
-  flat it rests on the same plane with the same friction, with 4 contact points instead of 12.
+  the shaped boxes ("tool_shape": contype 8, conaffinity 10) touch only the arm (contype 2)
+  and other tools' shapes (bit 8), so the pads close on the bar, the hand passes the jaws and
+  tools nest in a basket or stack as the real ones do; to the world (basket, table, floor:
+  contype 1 or 4) the clamp is one box, its bounding box ("tool_hull": contype 4,
+  conaffinity 1, massless, hidden), which touches neither the arm nor other tools: lying flat
+  on a surface it rests on the same plane with the same friction, 4 contact points instead of 12.
 -->
 <mujoco model="clamp">
   <default>
     <default class="tool">
       <geom contype="5" conaffinity="3" condim="3" friction="1 0.005 0.0001" solref="0.005 1" rgba="0.9 0.2 0.15 1"/>
-      <default class="tool_grip">
-        <geom contype="0" conaffinity="2"/>
+      <default class="tool_shape">
+        <geom contype="8" conaffinity="10"/>
       </default>
       <default class="tool_hull">
-        <geom contype="5" conaffinity="1" mass="0" group="3" rgba="0.9 0.2 0.15 0"/>
+        <geom contype="4" conaffinity="1" mass="0" group="3" rgba="0.9 0.2 0.15 0"/>
       </default>
     </default>
   </default>
   <worldbody>
     <body name="clamp" childclass="tool">
       <geom name="hull" class="tool_hull" type="box" size="0.105 0.082 0.018" pos="0 0 0.018"/>
-      <geom name="bar" class="tool_grip" type="box" size="0.105 0.015 0.018" pos="0 -0.067 0.018" mass="0.07" rgba="0.2 0.2 0.2 1"/>
-      <geom name="fixed_jaw" class="tool_grip" type="box" size="0.015 0.067 0.018" pos="-0.09 0.015 0.018" mass="0.045"/>
-      <geom name="sliding_jaw" class="tool_grip" type="box" size="0.02 0.067 0.018" pos="0.05 0.015 0.018" mass="0.087"/>
+      <geom name="bar" class="tool_shape" type="box" size="0.105 0.015 0.018" pos="0 -0.067 0.018" mass="0.07" rgba="0.2 0.2 0.2 1"/>
+      <geom name="fixed_jaw" class="tool_shape" type="box" size="0.015 0.067 0.018" pos="-0.09 0.015 0.018" mass="0.045"/>
+      <geom name="sliding_jaw" class="tool_shape" type="box" size="0.02 0.067 0.018" pos="0.05 0.015 0.018" mass="0.087"/>
       <site name="grasp" pos="-0.0225 -0.067 0.023" size="0.006" rgba="0 1 0 0.5"/>
     </body>
   </worldbody>

@@ -3,13 +3,14 @@
   Frame: origin at the centre of the bottom face, x and y along the sides.
   Site "grasp": where the finger pads close (along its y axis), approached from
   above (-z).  The scene composer attaches the tool with a free joint.
-  The case is one box: it is its own hull, touching the arm (contype 2) and the world alike,
-  where the clamp and the drill split theirs in two (shape for the arm, hull for the world).
+  The case is one box, its own hull and shape (the clamp and the drill split theirs in two):
+  contype 12 / conaffinity 11, so it touches the world (bit 1, the floor by 4), the arm (2)
+  and other tools' shapes (8), but not their hulls (contype 4, conaffinity 1).
 -->
 <mujoco model="tape_measure">
   <default>
     <default class="tool">
-      <geom contype="5" conaffinity="3" condim="3" friction="1 0.005 0.0001" solref="0.005 1"/>
+      <geom contype="12" conaffinity="11" condim="3" friction="1 0.005 0.0001" solref="0.005 1"/>
     </default>
   </default>
   <worldbody>
