@@ -111,7 +111,7 @@ def test_diff_drive_drives_straight_and_turns_in_place(name):
 
 @pytest.mark.parametrize("name", ["turtlebot2", "turtlebot3_waffle_pi"])
 def test_a_stopped_base_comes_to_rest_at_the_scene_timestep(name):
-    # a wheel servo driven into its torque limit is integrated explicitly and, at 16 ms steps (now 20),
+    # a wheel servo driven into its torque limit is integrated explicitly and, at 16 ms steps,
     # chattered around a zero command (the TurtleBot 2 with kv 1.5): the robot never stood still
     from controllers.diff_drive import DiffDriveTracker
 

@@ -25,11 +25,9 @@ tools and puts the robots back (optionally perturbed), ``Arena.move_tool`` /
 ``restock`` are the scripted human's hand.  :func:`robot_scene` puts one
 registered robot alone on the floor (for tests and new robots).
 
-Physics settings (``[physics]``): 20 ms steps, implicit-fast integration,
+Physics settings (``[physics]``): 16 ms steps, implicit-fast integration,
 elliptic friction cones, sleeping of resting bodies (tools; standing mobile
 robots); one controller tick = 0.08 s; one abstract tick = ``tick_seconds``.
-Tools touch the arm with their shape and the world with their bounding box
-(``scenes/objects``: fewer contacts, the same resting support).
 The world's walls are excluded against the arm links that cannot reach them
 (:mod:`twin.contact_filter`: the same trajectories, bit for bit, for less work).
 """
@@ -559,7 +557,7 @@ def _base_radius(model, arm: Arm) -> float:
 
 
 def robot_scene(name: str, pose: tuple[float, float, float] = (0.0, 0.0, 0.0), control_period: float = 0.08,
-                timestep: float = 0.02):
+                timestep: float = 0.016):
     """One registered robot alone on the arena's floor: (model, data, handle, sim).
 
     Mobile robots get a free joint; arms stand at ``pose`` and start at home.
