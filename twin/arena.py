@@ -28,6 +28,8 @@ registered robot alone on the floor (for tests and new robots).
 Physics settings (``[physics]``): 16 ms steps, implicit-fast integration,
 elliptic friction cones, sleeping of resting bodies (tools; standing mobile
 robots); one controller tick = 0.08 s; one abstract tick = ``tick_seconds``.
+Tools touch the world with their bounding box and the arm and each other
+with their shape (``scenes/objects``: fewer contacts, the same support).
 The world's walls are excluded against the arm links that cannot reach them
 (:mod:`twin.contact_filter`: the same trajectories, bit for bit, for less work).
 """
