@@ -36,7 +36,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from learners.buffers import Episode  # noqa: E402
 from learners.cli import StopRequest  # noqa: E402
-from learners.presets import resolve_setup  # noqa: E402
+from learners.presets import resolve_setup, resumed_setup  # noqa: E402
 from learners.runner import episode_seed, load_policy, run_episodes, train  # noqa: E402
 from twin.cli import parse_assignment  # noqa: E402
 
@@ -78,6 +78,8 @@ def trained_run(scenario: str, learner: str, run_dir: Path, args: argparse.Names
         overrides["episodes"] = args.episodes
     setup = resolve_setup(learner, scenario, dict(args.option), args.preset, overrides, args.seed)
     resume = ckpt.exists()
+    if resume:
+        setup = resumed_setup(setup, run_dir)
     print(f"{scenario} {learner}: {'continuing' if resume else 'training'} to {setup.run.episodes} episodes -> {run_dir}",
           flush=True)
     with StopRequest() as stop:

@@ -127,12 +127,14 @@ def execute(run: Run, out: Path, progress: bool = False) -> RunRecord:
     """Train one run to its end (resuming from its checkpoint if it has one) and write its result."""
     import torch
 
+    from learners.presets import resumed_setup
     from learners.runner import train
 
     torch.set_num_threads(1)
     run_dir = run.directory(out)
     resume = (run_dir / "checkpoint.pt").is_file()
-    result = train(run.setup, run_dir, resume=resume, progress=progress)
+    setup = resumed_setup(run.setup, run_dir) if resume else run.setup
+    result = train(setup, run_dir, resume=resume, progress=progress)
     episode, discounted, undiscounted = result.evaluations[-1]
     record = RunRecord(run.scenario, run.learner, run.seed, run.setup.preset, result.episodes, discounted,
                        undiscounted, round(result.wall_time, 3))

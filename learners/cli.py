@@ -90,7 +90,7 @@ class StopRequest:
 def cmd_train(args: argparse.Namespace) -> int:
     import torch
 
-    from learners.presets import PresetError
+    from learners.presets import PresetError, resumed_setup
     from learners.runner import train
 
     torch.set_num_threads(1)   # the networks are small: one thread is fastest and leaves the other cores alone
@@ -101,6 +101,8 @@ def cmd_train(args: argparse.Namespace) -> int:
     out = args.out or Path("runs") / args.scenario / args.learner / f"seed{args.seed}"
     if not args.resume and (out / "checkpoint.pt").exists():
         return _fail(ValueError(f"{out} already holds a run; pass --resume to continue it or choose another --out"))
+    if args.resume:
+        setup = resumed_setup(setup, out)
     print(f"training {setup.learner} on {setup.scenario} {setup.scenario_options or ''} "
           f"(preset {setup.preset or 'none: defaults'}), seed {setup.seed}, {setup.run.episodes} episodes -> {out}")
     try:

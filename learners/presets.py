@@ -16,6 +16,7 @@ there is one, else the defaults.  ``--set key=value`` overrides any setting.
 from __future__ import annotations
 
 import dataclasses
+import json
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -154,3 +155,22 @@ def resolve_setup(learner: str, scenario: str, options: dict[str, Any] | None = 
     run, learner_config = build_configs(learner, settings)
     return TrainSetup(scenario, scenario_options, learner, run, learner_config, seed,
                       chosen.full_name if chosen else None, overrides, fidelity)
+
+
+def resumed_setup(setup: TrainSetup, run_dir: Path | str) -> TrainSetup:
+    """The setup a run in ``run_dir`` continues with: the settings its ``config.json`` recorded, then ``setup.overrides``.
+
+    A preset edited after the run started (a protocol fix, say) applies to new runs, not to this one, so the run
+    can still be resumed; what the resuming command sets explicitly still counts, and the runner refuses any of it
+    that changes the run (its length excepted).  Without a recorded run, or for another learner's run (which the
+    runner then refuses by name), ``setup`` is returned as it is.
+    """
+    path = Path(run_dir) / "config.json"
+    if not path.is_file():
+        return setup
+    saved = json.loads(path.read_text())
+    if saved.get("learner") != setup.learner:
+        return setup
+    run, learner_config = build_configs(setup.learner, {**saved["run"], **saved["hyperparameters"], **setup.overrides})
+    return dataclasses.replace(setup, run=run, learner_config=learner_config,
+                               overrides={**saved.get("overrides", {}), **setup.overrides})

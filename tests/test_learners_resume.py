@@ -6,7 +6,7 @@ import pytest
 import torch
 
 from learners import checkpoint
-from learners.presets import build_configs, preset
+from learners.presets import build_configs, preset, resumed_setup
 from learners.runner import TrainSetup, train
 
 
@@ -94,3 +94,25 @@ def test_a_finished_run_resumed_with_more_episodes_continues(tmp_path):
     longer.run.episodes, longer.overrides = 24, {"episodes": 24}
     resumed = train(longer, tmp_path, resume=True, progress=False)
     assert resumed.finished and resumed.episodes == 24
+
+
+def test_a_run_resumes_with_its_recorded_settings_after_its_preset_changed(tmp_path):
+    """A preset edited since the run started does not block ``--resume``: the run keeps the settings it recorded."""
+    setup = quick_setup("mac_iac")
+    assert not train(setup, tmp_path, progress=False, stop_at=16).finished
+    edited = quick_setup("mac_iac")
+    edited.learner_config.actor_lr, edited.run.collection = 0.1, "first-finished"
+    with pytest.raises(checkpoint.CheckpointError, match="actor_lr"):
+        train(edited, tmp_path, resume=True, progress=False)
+    continued = resumed_setup(edited, tmp_path)
+    assert continued.learner_config == setup.learner_config and continued.run == setup.run
+    assert train(continued, tmp_path, resume=True, progress=False).finished
+
+
+def test_a_resuming_command_that_changes_a_setting_is_refused(tmp_path):
+    setup = quick_setup("mac_iac")
+    train(setup, tmp_path, progress=False, stop_at=16)
+    changed = quick_setup("mac_iac")
+    changed.overrides = {"actor_lr": 0.1}
+    with pytest.raises(checkpoint.CheckpointError, match="actor_lr"):
+        train(resumed_setup(changed, tmp_path), tmp_path, resume=True, progress=False)
