@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from learners.registry import learner_class
-from learners.runner import RunConfig, TrainSetup
+from learners.runner import PER_SESSION_SETTINGS, RunConfig, TrainSetup
 from twin import registry
 
 PRESET_DIR = Path(__file__).parent / "presets"
@@ -158,7 +158,8 @@ def resolve_setup(learner: str, scenario: str, options: dict[str, Any] | None = 
 
 
 def resumed_setup(setup: TrainSetup, run_dir: Path | str) -> TrainSetup:
-    """The setup a run in ``run_dir`` continues with: the settings its ``config.json`` recorded, then ``setup.overrides``.
+    """The setup a run in ``run_dir`` continues with: the settings its ``config.json`` recorded, this session's
+    rollout choices (``PER_SESSION_SETTINGS``), then ``setup.overrides``.
 
     A preset edited after the run started (a protocol fix, say) applies to new runs, not to this one, so the run
     can still be resumed; what the resuming command sets explicitly still counts, and the runner refuses any of it
@@ -171,6 +172,8 @@ def resumed_setup(setup: TrainSetup, run_dir: Path | str) -> TrainSetup:
     saved = json.loads(path.read_text())
     if saved.get("learner") != setup.learner:
         return setup
-    run, learner_config = build_configs(setup.learner, {**saved["run"], **saved["hyperparameters"], **setup.overrides})
+    this_session = {name: getattr(setup.run, name) for name in PER_SESSION_SETTINGS}
+    run, learner_config = build_configs(
+        setup.learner, {**saved["run"], **saved["hyperparameters"], **this_session, **setup.overrides})
     return dataclasses.replace(setup, run=run, learner_config=learner_config,
                                overrides={**saved.get("overrides", {}), **setup.overrides})

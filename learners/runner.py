@@ -258,13 +258,18 @@ def _as_tuples(x):
     return tuple(_as_tuples(v) for v in x) if isinstance(x, (list, tuple)) else x
 
 
+# Run settings each session of a run may choose anew: the same episodes in any number of rollout processes,
+# and on the vector kernel or on Python environments.
+PER_SESSION_SETTINGS = ("processes", "vector")
+
+
 def _comparable(snapshot: dict[str, Any]) -> dict[str, Any]:
     """A snapshot without what may change between sessions of one run (length, rollout processes, software)."""
     out = json.loads(json.dumps(snapshot))
     out["run"].pop("episodes", None)
     out.get("overrides", {}).pop("episodes", None)   # the length, also when given as --episodes
-    out["run"].pop("processes", None)  # the same episodes in any number of processes
-    out["run"].pop("vector", None)     # and on the vector kernel or Python environments
+    for name in PER_SESSION_SETTINGS:
+        out["run"].pop(name, None)
     out.pop("software", None)
     return out
 

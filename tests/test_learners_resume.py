@@ -1,6 +1,7 @@
 """A run stopped after a checkpoint and resumed continues exactly as the uninterrupted run."""
 
 import csv
+import dataclasses
 
 import pytest
 import torch
@@ -102,10 +103,12 @@ def test_a_run_resumes_with_its_recorded_settings_after_its_preset_changed(tmp_p
     assert not train(setup, tmp_path, progress=False, stop_at=16).finished
     edited = quick_setup("mac_iac")
     edited.learner_config.actor_lr, edited.run.collection = 0.1, "first-finished"
+    edited.run.vector = not setup.run.vector      # a rollout choice this session may make anew
     with pytest.raises(checkpoint.CheckpointError, match="actor_lr"):
         train(edited, tmp_path, resume=True, progress=False)
     continued = resumed_setup(edited, tmp_path)
-    assert continued.learner_config == setup.learner_config and continued.run == setup.run
+    assert continued.learner_config == setup.learner_config
+    assert continued.run == dataclasses.replace(setup.run, vector=edited.run.vector)
     assert train(continued, tmp_path, resume=True, progress=False).finished
 
 
