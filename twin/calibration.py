@@ -10,9 +10,18 @@ target over ticks, for the ``Go-W`` and ``Go-TR`` that succeeded from at
 least ``MIN_TRAVEL`` away (the abstract domain moves in straight lines).
 Macro-actions cut short by the end of the episode are not counted.
 
+The Fetch's families also keep one entry per macro-action (``per_action``:
+``Pass-to-M0``, ``Pass-to-M1``, ``Search-Tool2`` …), because the index is a
+parameter the abstract domain knows when the macro-action starts and the
+physics can depend on it: a pass to TurtleBot 1 takes a tick longer than one
+to TurtleBot 0 (its table spot is farther from the arm).  The abstract domain
+draws from the macro-action's own entry and falls back to the family's pooled
+entry where there is none (files written before ``per_action`` existed).
+
 A :class:`Calibration` is written as JSON (per family: count, success rate,
-duration mean, quantiles and histogram) and read back by the abstract
-domains that take a ``calibration=PATH`` option.
+duration mean, quantiles and histogram, and for the Fetch the same per
+macro-action) and read back by the abstract domains that take a
+``calibration=PATH`` option.
 """
 
 from __future__ import annotations
@@ -85,18 +94,29 @@ class Calibration:
     speed: float | None  # metres per tick
     meta: dict = field(default_factory=dict)
 
+    def entry(self, name: str) -> dict | None:
+        """The statistics ``name`` is drawn from: its own entry if observed, else its family's, else ``None``."""
+        pooled = self.macro_actions.get(family(name))
+        if not pooled:
+            return None
+        own = pooled.get("per_action", {}).get(name)
+        for candidate in (own, pooled):
+            if candidate and candidate["count"]:
+                return candidate
+        return None
+
     def duration_sampler(self, name: str):
-        """``rng -> ticks`` drawing from the family's histogram, or ``None`` if it was never observed."""
-        entry = self.macro_actions.get(family(name))
-        if not entry or not entry["count"]:
+        """``rng -> ticks`` drawing from the macro-action's histogram, or ``None`` if it was never observed."""
+        entry = self.entry(name)
+        if entry is None:
             return None
         hist = entry["duration"]["histogram"]
         ticks, counts = list(hist["ticks"]), list(hist["counts"])
         return lambda rng: rng.choices(ticks, weights=counts)[0]
 
     def success_rate(self, name: str) -> float:
-        entry = self.macro_actions.get(family(name))
-        return float(entry["success_rate"]) if entry and entry["count"] else 1.0
+        entry = self.entry(name)
+        return float(entry["success_rate"]) if entry else 1.0
 
     def to_json(self) -> dict:
         return {"scenario": self.scenario, "version": self.version, **self.meta,
@@ -117,24 +137,43 @@ class Calibration:
             raise CalibrationError(f"no calibration file {path}") from None
         except json.JSONDecodeError as exc:
             raise CalibrationError(f"{path} is not a calibration file (JSON): {exc}") from None
+        if not isinstance(raw, dict):
+            raise CalibrationError(f"{path}: a calibration file is a JSON object, got {type(raw).__name__}")
         for key in ("scenario", "macro_actions"):
             if key not in raw:
                 raise CalibrationError(f"{path}: calibration file has no field {key!r}")
+        if not isinstance(raw["macro_actions"], dict):
+            raise CalibrationError(f"{path}: field 'macro_actions' must map macro-action families to statistics")
         for name, entry in raw["macro_actions"].items():
-            try:
-                hist = entry["duration"]["histogram"]
-                ok = (len(hist["ticks"]) == len(hist["counts"]) and all(t >= 1 for t in hist["ticks"])
-                      and 0.0 <= entry["success_rate"] <= 1.0)
-            except (KeyError, TypeError):
-                ok = False
-            if not ok:
-                raise CalibrationError(f"{path}: macro_actions.{name} needs success_rate in [0, 1] and "
-                                       f"duration.histogram with matching ticks (>= 1) and counts")
+            _check_entry(path, f"macro_actions.{name}", entry)
+            per_action = entry.get("per_action", {})
+            if not isinstance(per_action, dict):
+                raise CalibrationError(f"{path}: macro_actions.{name}.per_action must map macro-actions to statistics")
+            for action, own in per_action.items():
+                if family(action) != name:
+                    raise CalibrationError(f"{path}: macro_actions.{name}.per_action.{action} is not a {name} "
+                                           f"macro-action")
+                _check_entry(path, f"macro_actions.{name}.per_action.{action}", own)
         speed = raw.get("turtlebot_speed")
         if speed is not None and not speed > 0:
             raise CalibrationError(f"{path}: turtlebot_speed must be positive, got {speed}")
         meta = {k: v for k, v in raw.items() if k not in ("scenario", "version", "macro_actions", "turtlebot_speed")}
         return cls(raw["scenario"], raw.get("version", ""), raw["macro_actions"], speed, meta)
+
+
+def _check_entry(path: Path, where: str, entry) -> None:
+    """One family's or macro-action's statistics: a count, a success rate and a histogram that agree."""
+    try:
+        hist = entry["duration"]["histogram"]
+        ticks, counts = hist["ticks"], hist["counts"]
+        ok = (len(ticks) == len(counts) and all(isinstance(t, int) and t >= 1 for t in ticks)
+              and all(isinstance(c, int) and c >= 0 for c in counts) and sum(counts) == entry["count"]
+              and 0.0 <= entry["success_rate"] <= 1.0)
+    except (KeyError, TypeError):
+        ok = False
+    if not ok:
+        raise CalibrationError(f"{path}: {where} needs count, success_rate in [0, 1] and duration.histogram with "
+                               f"matching ticks (whole numbers >= 1) and counts (summing to count)")
 
 
 def calibrate(scenario_id: str, trials: int, seed: int = 0, policy: str = "scripted", progress: bool = True,
@@ -148,6 +187,7 @@ def calibrate(scenario_id: str, trials: int, seed: int = 0, policy: str = "scrip
     env = registry.make(scenario_id, fidelity="physics", **options)
     domain = env.domain
     stats: dict[str, MacroStats] = {}
+    fetch_stats: dict[str, MacroStats] = {}  # per macro-action of the Fetch: Pass-to-M0, Pass-to-M1, ...
     travel = [0.0, 0]  # metres, ticks
     rng = random.Random(seed)
     for _ in tqdm(range(trials), desc=f"calibrating {scenario_id}", disable=not progress):
@@ -172,13 +212,19 @@ def calibrate(scenario_id: str, trials: int, seed: int = 0, policy: str = "scrip
                     continue
                 name = domain.action_names[i][decision.macro[i]]
                 ok = decision.status[i] == SUCCEEDED
-                entry = stats.setdefault(family(name), MacroStats())
-                entry.durations.append(decision.agent_duration[i])
-                entry.successes += ok
+                entries = [stats.setdefault(family(name), MacroStats())]
+                if i == domain.fetch and name != family(name):
+                    entries.append(fetch_stats.setdefault(name, MacroStats()))
+                for entry in entries:
+                    entry.durations.append(decision.agent_duration[i])
+                    entry.successes += ok
                 if ok and i < domain.n_tbs and family(name) in ("Go-W", "Go-TR") and distance[i] >= MIN_TRAVEL:
                     travel[0] += distance[i]
                     travel[1] += decision.agent_duration[i]
     speed = round(travel[0] / travel[1], 4) if travel[1] else None
     meta = {"fidelity": "physics", "policy": policy, "trials": trials, "seed": seed,
             "tick_seconds": domain.team.tick_control * domain.arena.sim.control_dt}
-    return Calibration(scenario_id, env.version, {k: v.to_json() for k, v in sorted(stats.items())}, speed, meta)
+    families = {k: v.to_json() for k, v in sorted(stats.items())}
+    for name, entry in sorted(fetch_stats.items()):
+        families[family(name)].setdefault("per_action", {})[name] = entry.to_json()
+    return Calibration(scenario_id, env.version, families, speed, meta)

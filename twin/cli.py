@@ -91,10 +91,11 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     out = result.write(args.out or Path("calibration") / f"{args.scenario}.json")
     print(f"calibration of {args.scenario} (version {result.version}), {args.trials} {args.policy} episodes -> {out}")
     print(f"{'macro-action':<14} {'count':>6} {'success':>8} {'mean ticks':>11}  quantiles 10/50/90 %")
-    for name, entry in result.macro_actions.items():
-        q = entry["duration"]["quantiles"]
-        print(f"{name:<14} {entry['count']:>6} {entry['success_rate']:>8.2f} {entry['duration']['mean']:>11.2f}  "
-              f"{q['0.1']:g} / {q['0.5']:g} / {q['0.9']:g}")
+    for family, pooled in result.macro_actions.items():
+        for name, entry in [(family, pooled), *pooled.get("per_action", {}).items()]:
+            q = entry["duration"]["quantiles"]
+            print(f"{name if name == family else '  ' + name:<14} {entry['count']:>6} {entry['success_rate']:>8.2f} "
+                  f"{entry['duration']['mean']:>11.2f}  {q['0.1']:g} / {q['0.5']:g} / {q['0.9']:g}")
     print(f"TurtleBot speed {result.speed} m per tick (straight-line, Go-W and Go-TR)")
     return 0
 

@@ -76,7 +76,9 @@ Calibrated durations (option ``calibration=PATH``, a file written by ``twin
 calibrate``, :mod:`twin.calibration`): the TurtleBots move at the calibrated
 speed (straight-line metres per tick on the twin); each Search-Tool and
 Pass-to-M lasts a number of ticks drawn from the twin's histogram for that
-family, and one that would succeed here fails with the twin's failure rate
+macro-action (``Pass-to-M1``: passes to TurtleBot 1, which take longer than
+to TurtleBot 0), or for its family in a file without per-macro-action
+entries, and one that would succeed here fails with the twin's failure rate
 (a fumbled pass costs ``failed_pass`` and keeps the tool staged; a fumbled
 search stages nothing) — all drawn from the domain's rng.  Wait-M and Go-Tool's
 wait keep their nominal ticks.  Without the option nothing is drawn and the
