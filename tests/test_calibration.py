@@ -33,6 +33,58 @@ def test_calibrate_writes_a_well_formed_file(calibration_file):
     assert Calibration.load(calibration_file).macro_actions == families
 
 
+def test_the_fetch_macro_actions_have_their_own_entries(calibration_file):
+    families = json.loads(calibration_file.read_text())["macro_actions"]
+    passes = families["Pass-to-M"]["per_action"]
+    assert set(passes) == {"Pass-to-M0", "Pass-to-M1"}  # the scripted team passes to both TurtleBots in 40 ticks
+    for name in ("Pass-to-M", "Search-Tool"):
+        pooled, own = families[name], families[name]["per_action"]
+        assert sum(e["count"] for e in own.values()) == pooled["count"]
+        assert sum(e["success_rate"] * e["count"] for e in own.values()) == pytest.approx(
+            pooled["success_rate"] * pooled["count"], abs=1e-3)
+        pooled_counts = dict(zip(*pooled["duration"]["histogram"].values()))
+        for entry in own.values():
+            for tick, count in zip(*entry["duration"]["histogram"].values()):
+                assert count <= pooled_counts[tick]
+    assert not any("per_action" in entry for name, entry in families.items()
+                   if name not in ("Pass-to-M", "Search-Tool"))  # the TurtleBots' and Wait-M: one entry per family
+
+
+def _calibration(tmp_path, per_receiver: bool):
+    """A calibration whose passes take 3 ticks to TurtleBot 0 and 7 to TurtleBot 1 (pooled: 3 or 7)."""
+    def entry(ticks, counts):
+        return {"count": sum(counts), "success_rate": 1.0, "duration": {"histogram": {"ticks": ticks, "counts": counts}}}
+
+    passes = entry([3, 7], [1, 1])
+    if per_receiver:
+        passes["per_action"] = {"Pass-to-M0": entry([3], [1]), "Pass-to-M1": entry([7], [1])}
+    path = tmp_path / ("per-receiver.json" if per_receiver else "pooled.json")
+    path.write_text(json.dumps({"scenario": "warehouse-a", "macro_actions": {"Pass-to-M": passes}}))
+    return str(path)
+
+
+def _pass_durations(env, seeds=range(3)):
+    """Each receiving TurtleBot's set of pass durations under the scripted team."""
+    fetch, names = env.domain.fetch, env.domain.action_names[env.domain.fetch]
+    out = {}
+    for seed in seeds:
+        decision = env.reset_decision(seed=seed)
+        policy = scripted_policy(env.domain)
+        while not decision.done:
+            decision = env.step_decision(policy.act(decision))
+            name = names[decision.macro[fetch]]
+            if decision.ready[fetch] and name.startswith("Pass-to-M") and not decision.done:
+                out.setdefault(name, set()).add(decision.agent_duration[fetch])
+    return out
+
+
+def test_a_pass_lasts_what_its_receiver_took_on_the_twin(tmp_path):
+    per_receiver = _pass_durations(twin.make("warehouse-a", calibration=_calibration(tmp_path, True)))
+    assert per_receiver == {"Pass-to-M0": {3}, "Pass-to-M1": {7}}
+    pooled = _pass_durations(twin.make("warehouse-a", calibration=_calibration(tmp_path, False)))
+    assert pooled == {"Pass-to-M0": {3, 7}, "Pass-to-M1": {3, 7}}  # an older file: one distribution for both
+
+
 def test_abstract_warehouse_with_calibration_passes_the_api_test(calibration_file):
     parallel_api_test(twin.make("warehouse-a", calibration=str(calibration_file)), num_cycles=300)
 
@@ -71,6 +123,16 @@ def test_a_bad_calibration_file_is_named(tmp_path):
     bad = tmp_path / "bad.json"
     bad.write_text(json.dumps({"scenario": "warehouse-a", "macro_actions": {"Pass-to-M": {"count": 1}}}))
     with pytest.raises(CalibrationError, match="macro_actions.Pass-to-M"):
+        twin.make("warehouse-a", calibration=str(bad))
+    entry = {"count": 2, "success_rate": 1.0, "duration": {"histogram": {"ticks": [4, 5], "counts": [1, 1]}}}
+    for per_action, problem in [({"Search-Tool0": entry}, "per_action.Search-Tool0 is not a Pass-to-M"),
+                                ({"Pass-to-M1": {**entry, "count": 3}}, "per_action.Pass-to-M1 needs count"),
+                                ([entry], "per_action must map")]:
+        bad.write_text(json.dumps({"scenario": "warehouse-a", "macro_actions": {"Pass-to-M": {**entry, "per_action": per_action}}}))
+        with pytest.raises(CalibrationError, match=problem):
+            twin.make("warehouse-a", calibration=str(bad))
+    bad.write_text(json.dumps({"scenario": "warehouse-a", "macro_actions": [entry]}))
+    with pytest.raises(CalibrationError, match="'macro_actions' must map"):
         twin.make("warehouse-a", calibration=str(bad))
     with pytest.raises(ValueError, match="--trials must be at least 1"):
         calibrate("warehouse-a", 0)
