@@ -152,6 +152,18 @@ def tool_file(type_name: str, path: Path) -> Path:
     return f
 
 
+def scene_files(scenario: str | Scenario | Path, mobile: str | None = None, arm: str | None = None) -> list[Path]:
+    """Every file :func:`compose` builds this scenario's arena from (the physics version digests them)."""
+    s = _scenario(scenario)
+    cfg = physics_config(s)
+    types = s.fields.section("tools").get("types", list)
+    robot_specs = [robots.get(mobile or cfg.mobile, kind="mobile"), robots.get(arm or cfg.arm, kind="arm")]
+    return ([scenes_dir() / "arenas" / "warehouse.xml", scenes_dir() / "objects" / "table.xml",
+             scenes_dir() / "objects" / "human.xml"]
+            + [tool_file(t, s.path) for t in types]
+            + [f for spec in robot_specs for f in (spec.path, spec.mjcf_path)])
+
+
 def _quat_z(yaw: float) -> list[float]:
     return [math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]
 
@@ -403,7 +415,12 @@ class Arena:
         d.qpos[adr : adr + 7] = [x, y, z, *_quat_z(yaw)]
         dadr = m.jnt_dofadr[tool.joint]
         d.qvel[dadr : dadr + 6] = 0.0
-        mujoco.mj_forward(m, d)  # also wakes the tool if it slept
+        mujoco.mj_forward(m, d)  # wakes the tool if it slept (its state changed)
+        tree = m.body_treeid[tool.body]
+        if -mujoco.mjMINAWAKE < d.tree_asleep[tree] < 0:
+            # awake but still for long enough to sleep on the next step, where it was put (in the air, say):
+            # it gets the full count of steps to fall and settle first
+            d.tree_asleep[tree] = -mujoco.mjMINAWAKE
 
     def restock(self, tool: ToolInfo) -> None:
         """Put a tool back on top of its supply stack (e.g. after a human used it)."""

@@ -12,9 +12,11 @@ names a module in :mod:`twin.domains`, which provides
   scenario files that have a ``[physics]`` table.
 
 A scenario's reported version combines the domain's semantics version, the
-file's own version and a digest of the file, so it changes whenever either
-changes; a physics scenario's version is ``physics-`` and its twin module's
-version in place of the domain's.
+file's own version and a digest that depends on the fidelity
+(:mod:`twin.versions`): the abstract one digests the file without its
+``[physics]`` table, the physics one the whole file and the scene files its
+twin module's ``scene_files(scenario, options)`` lists; a physics scenario's
+version is ``physics-`` and its twin module's version in place of the domain's.
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
+from twin import versions
 from twin.scenario import Scenario, ScenarioFileError, load_scenario, scenario_dir
 
 FIDELITIES = ("abstract", "physics")
@@ -71,10 +74,14 @@ class Entry:
             )
         return self.module if fidelity == "abstract" else importlib.import_module(self.module.PHYSICS_MODULE)
 
-    def version_for(self, fidelity: str) -> str:
+    def version_for(self, fidelity: str, options: dict[str, Any] | None = None) -> str:
+        """The version at ``fidelity``; the physics one covers the scene files ``options`` choose (robots)."""
         module = self.fidelity_module(fidelity)
-        prefix = "" if fidelity == "abstract" else f"{fidelity}-"
-        return f"{prefix}{module.VERSION}.{self.scenario.file_version}+{self.scenario.digest}"
+        s = self.scenario
+        if fidelity == "abstract":
+            return f"{module.VERSION}.{s.file_version}+{versions.abstract_digest(s.id, s.source, s.path)}"
+        files = module.scene_files(s, self.defaults() if options is None else options)
+        return f"{fidelity}-{module.VERSION}.{s.file_version}+{versions.physics_digest(s.source, files)}"
 
     def options_for(self, fidelity: str) -> dict[str, type]:
         return {**self.fidelity_module(fidelity).OPTIONS, **COMMON_OPTIONS}
@@ -157,5 +164,5 @@ def make(scenario_id: str, fidelity: str = "abstract", **options: Any):
     if horizon is not None and horizon < 1:
         raise OptionError(f"option 'horizon' must be at least 1, got {horizon}")
     domain = module.build(item.scenario, resolved)
-    return MacroParallelEnv(domain, item.scenario.id, item.version_for(fidelity),
+    return MacroParallelEnv(domain, item.scenario.id, item.version_for(fidelity, resolved),
                             {**resolved, "horizon": horizon or domain.horizon}, fidelity=fidelity)

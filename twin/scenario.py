@@ -8,7 +8,6 @@ when something is missing or of the wrong kind.
 
 from __future__ import annotations
 
-import hashlib
 import tomllib
 from dataclasses import dataclass
 from importlib import resources
@@ -107,7 +106,7 @@ class Scenario:
     path: Path
     fields: Fields
     file_version: int
-    digest: str
+    source: bytes  # the file's bytes, which its versions digest (twin/versions.py)
     description: str
 
 
@@ -130,6 +129,6 @@ def load_scenario(path: Path) -> Scenario:
         path=path,
         fields=fields,
         file_version=fields.integer("version", minimum=1),
-        digest=hashlib.sha256(raw).hexdigest()[:8],
+        source=raw,
         description=fields.get("description", str, ""),
     )

@@ -254,6 +254,11 @@ def _near_bench(p, bench, reach: float = 0.6) -> bool:
     return math.hypot(p[0] - bx, p[1] - by) < reach
 
 
+def scene_files(scenario: Scenario, options: dict) -> list:
+    """The scene files the twin's arena is composed from, for the robots ``options`` choose."""
+    return arenas.scene_files(scenario, mobile=options.get("mobile"), arm=options.get("arm"))
+
+
 def build(scenario: Scenario, options: dict) -> WarehouseTwin:
     physics = {name: options[name] for name in ("timestep",) if name in options}
     control_period = arenas.physics_config(scenario).control_period
