@@ -273,18 +273,18 @@ class ValueBasedLearner:
     def q_values(self, names: list[str], stacks: list[StackedRows]) -> tuple[list[torch.Tensor], list[torch.Tensor]]:
         """The named Q-networks' and their target networks' outputs on the histories of ``stacks[k]`` for network ``k``.
 
-        Each kind runs as one group (:class:`NetGroup`).  The online networks
-        run packed: the padded steps of a history are mostly not computed,
-        forward or backward (the loss masks them).  The targets run padded
-        (without the backward, packing saves nothing at these sizes: a step's
-        cost is its operators' overhead) and without autograd (on replayed
+        Each kind runs as one group (:class:`NetGroup`), packed: the padded
+        steps of a history are mostly not computed (the loss masks them;
+        packing the targets too is ≈ a quarter cheaper on Warehouse-A's long,
+        unequal histories).  The targets run without autograd (on replayed
         batches of dozens of episodes, carrying them through the online
         networks' backward would cost more than their own pass).
         """
         inputs = [s.history for s in stacks]
-        q = NetGroup([self.modules[n] for n in names])(inputs, [s.history_lengths for s in stacks])
+        lengths = [s.history_lengths for s in stacks]
+        q = NetGroup([self.modules[n] for n in names])(inputs, lengths)
         with torch.no_grad():
-            q_target = NetGroup([self.modules[f"{n}_target"] for n in names])(inputs)
+            q_target = NetGroup([self.modules[f"{n}_target"] for n in names])(inputs, lengths)
         return q, q_target
 
     def _optimize(self, name: str, loss: torch.Tensor) -> float:
