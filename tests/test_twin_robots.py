@@ -66,8 +66,7 @@ def test_a_malformed_mobile_robot_is_a_clear_error(tmp_path, edit_xml, edit_toml
 @pytest.mark.parametrize(
     "edit_xml, edit_toml, message",
     [
-        (lambda s: s.replace('<position name="wrist_roll" joint="wrist_roll_joint" kp="60" kv="2" forcerange="-7.36 7.36"/>',
-                             '<position name="wrist_roll" joint="wrist_roll_joint" kp="60" kv="2"/>'),
+        (lambda s: s.replace(' kp="60" kv="2" forcerange="-7.36 7.36"/>', ' kp="60" kv="2"/>'),
          lambda s: s, "'wrist_roll' .* must have a force range"),
         (lambda s: s.replace('joint="elbow_flex_joint" kp', 'joint="wrist_flex_joint" kp'), lambda s: s,
          "actuator 'elbow_flex' .* does not drive joint 'elbow_flex_joint'"),

@@ -25,7 +25,7 @@ tools and puts the robots back (optionally perturbed), ``Arena.move_tool`` /
 ``restock`` are the scripted human's hand.  :func:`robot_scene` puts one
 registered robot alone on the floor (for tests and new robots).
 
-Physics settings (``[physics]``): 16 ms steps, implicit-fast integration,
+Physics settings (``[physics]``): 20 ms steps, implicit-fast integration,
 elliptic friction cones, sleeping of resting bodies (tools; standing mobile
 robots); one controller tick = 0.08 s; one abstract tick = ``tick_seconds``.
 Tools touch the world with their bounding box and the arm and each other
@@ -392,7 +392,7 @@ class Arena:
             d.qpos[a : a + 7] = [sx, sy, 0.0005, *_quat_z(yaw)]
         arm = self.fetch
         d.qpos[arm.qadr] = arm.params.home
-        d.ctrl[arm.actuators] = arm.params.home
+        hold_servos(m, d, arm.actuators, arm.params.home)
         d.qpos[arm.gripper_qadr] = arm.params.gripper_open
         d.ctrl[arm.gripper_actuators] = arm.params.gripper_open
         m.eq_active0[:] = 0
@@ -575,8 +575,16 @@ def _base_radius(model, arm: Arm) -> float:
     return out or 0.3
 
 
+def hold_servos(model, data, actuators, q) -> None:
+    """Set position servos to hold ``q``; a servo that filters its set point (``timeconst``) starts there too."""
+    data.ctrl[actuators] = q
+    for a, target in zip(actuators, q):
+        if model.actuator_actadr[a] >= 0:
+            data.act[model.actuator_actadr[a]] = target
+
+
 def robot_scene(name: str, pose: tuple[float, float, float] = (0.0, 0.0, 0.0), control_period: float = 0.08,
-                timestep: float = 0.016):
+                timestep: float = 0.02):
     """One registered robot alone on the arena's floor: (model, data, handle, sim).
 
     Mobile robots get a free joint; arms stand at ``pose`` and start at home.
@@ -597,6 +605,6 @@ def robot_scene(name: str, pose: tuple[float, float, float] = (0.0, 0.0, 0.0), c
     handle = spec.bind(model, data, f"{name}/", name=name)
     if spec.kind == "arm":
         data.qpos[handle.qadr] = spec.home
-        data.ctrl[handle.actuators] = spec.home
+        hold_servos(model, data, handle.actuators, spec.home)
     mujoco.mj_forward(model, data)
     return model, data, handle, Sim(model, data, control_period)

@@ -12,11 +12,14 @@
   contype 1 or 4) the clamp is one box, its bounding box ("tool_hull": contype 4,
   conaffinity 1, massless, hidden), which touches neither the arm nor other tools: lying flat
   on a surface it rests on the same plane with the same friction, 4 contact points instead of 12.
+  Contacts: solref "0.04 1", twice the scenes' 20 ms step: MuJoCo raises any shorter time
+  constant to 2 x timestep, so the "0.005 1" written here before ran as 0.04 (the same state
+  bit for bit; benchmarks/RESULTS.md, "Physics twin speed, fifth pass").
 -->
 <mujoco model="clamp">
   <default>
     <default class="tool">
-      <geom contype="5" conaffinity="3" condim="3" friction="1 0.005 0.0001" solref="0.005 1" rgba="0.9 0.2 0.15 1"/>
+      <geom contype="5" conaffinity="3" condim="3" friction="1 0.005 0.0001" solref="0.04 1" rgba="0.9 0.2 0.15 1"/>
       <default class="tool_shape">
         <geom contype="8" conaffinity="10"/>
       </default>

@@ -9,11 +9,14 @@
   the arm, whose pads close on the handle, and other tools' shapes; to the world (basket, table,
   floor) the drill is its bounding box ("tool_hull", massless, hidden): 4 contact points lying
   flat instead of 12-16.
+  Contacts: solref "0.04 1", twice the scenes' 20 ms step: MuJoCo raises any shorter time
+  constant to 2 x timestep, so the "0.005 1" written here before ran as 0.04 (the same state
+  bit for bit; benchmarks/RESULTS.md, "Physics twin speed, fifth pass").
 -->
 <mujoco model="power_drill">
   <default>
     <default class="tool">
-      <geom contype="5" conaffinity="3" condim="3" friction="1 0.005 0.0001" solref="0.005 1" rgba="0.15 0.45 0.85 1"/>
+      <geom contype="5" conaffinity="3" condim="3" friction="1 0.005 0.0001" solref="0.04 1" rgba="0.15 0.45 0.85 1"/>
       <default class="tool_shape">
         <geom contype="8" conaffinity="10"/>
       </default>

@@ -6,11 +6,14 @@
   The case is one box, its own hull and shape (the clamp and the drill split theirs in two):
   contype 12 / conaffinity 11, so it touches the world (bit 1, the floor by 4), the arm (2)
   and other tools' shapes (8), but not their hulls (contype 4, conaffinity 1).
+  Contacts: solref "0.04 1", twice the scenes' 20 ms step: MuJoCo raises any shorter time
+  constant to 2 x timestep, so the "0.005 1" written here before ran as 0.04 (the same state
+  bit for bit; benchmarks/RESULTS.md, "Physics twin speed, fifth pass").
 -->
 <mujoco model="tape_measure">
   <default>
     <default class="tool">
-      <geom contype="12" conaffinity="11" condim="3" friction="1 0.005 0.0001" solref="0.005 1"/>
+      <geom contype="12" conaffinity="11" condim="3" friction="1 0.005 0.0001" solref="0.04 1"/>
     </default>
   </default>
   <worldbody>

@@ -16,6 +16,11 @@
     set for numerical stiffness.
   * Actuators: position servos whose force ranges are the URDF efforts; the
     controllers add gravity compensation computed with pinocchio from this file.
+    The arm joints' servos interpolate their set point (timeconst 0.04 s: a first-order
+    filter, half a control tick), as a robot's joint trajectory controller does between
+    commands: a set point that steps every 80 ms control tick made the hand start each
+    tick with a jolt, which swung a held tool ~1.3 cm against the soft grasp weld at 20 ms
+    steps and launched the tool stacked under it (benchmarks/RESULTS.md, "fifth pass").
 
   Geom classes: the robot's geoms have contype 2 / conaffinity 0, so the robot
   collides with the world (tools, table, TurtleBots: their conaffinity has bit 2) but
@@ -139,13 +144,13 @@
   <actuator>
     <position name="base_yaw" joint="base_yaw_joint" kp="1500" kv="250" forcerange="-55 55"/>
     <position name="torso_lift" joint="torso_lift_joint" kp="20000" kv="1500" forcerange="-450 450"/>
-    <position name="shoulder_pan" joint="shoulder_pan_joint" kp="400" kv="30" forcerange="-33.82 33.82"/>
-    <position name="shoulder_lift" joint="shoulder_lift_joint" kp="800" kv="50" forcerange="-131.76 131.76"/>
-    <position name="upperarm_roll" joint="upperarm_roll_joint" kp="400" kv="25" forcerange="-76.94 76.94"/>
-    <position name="elbow_flex" joint="elbow_flex_joint" kp="400" kv="25" forcerange="-66.18 66.18"/>
-    <position name="forearm_roll" joint="forearm_roll_joint" kp="200" kv="10" forcerange="-29.35 29.35"/>
-    <position name="wrist_flex" joint="wrist_flex_joint" kp="150" kv="6" forcerange="-25.7 25.7"/>
-    <position name="wrist_roll" joint="wrist_roll_joint" kp="60" kv="2" forcerange="-7.36 7.36"/>
+    <position timeconst="0.04" name="shoulder_pan" joint="shoulder_pan_joint" kp="400" kv="30" forcerange="-33.82 33.82"/>
+    <position timeconst="0.04" name="shoulder_lift" joint="shoulder_lift_joint" kp="800" kv="50" forcerange="-131.76 131.76"/>
+    <position timeconst="0.04" name="upperarm_roll" joint="upperarm_roll_joint" kp="400" kv="25" forcerange="-76.94 76.94"/>
+    <position timeconst="0.04" name="elbow_flex" joint="elbow_flex_joint" kp="400" kv="25" forcerange="-66.18 66.18"/>
+    <position timeconst="0.04" name="forearm_roll" joint="forearm_roll_joint" kp="200" kv="10" forcerange="-29.35 29.35"/>
+    <position timeconst="0.04" name="wrist_flex" joint="wrist_flex_joint" kp="150" kv="6" forcerange="-25.7 25.7"/>
+    <position timeconst="0.04" name="wrist_roll" joint="wrist_roll_joint" kp="60" kv="2" forcerange="-7.36 7.36"/>
     <position name="r_gripper_finger" joint="r_gripper_finger_joint" kp="3000" kv="0" forcerange="-60 60" ctrlrange="0 0.05"/>
     <position name="l_gripper_finger" joint="l_gripper_finger_joint" kp="3000" kv="0" forcerange="-60 60" ctrlrange="0 0.05"/>
   </actuator>

@@ -7,7 +7,7 @@
   limit 1.2 N m), two frictionless casters (condim 1) front and back.  The wheel
   speed servo's gain (kv 0.3 N m s/rad, the firmware's loop, not a fact of the motor)
   keeps it out of its torque limit for speed errors below 4 rad/s: MuJoCo integrates an
-  unsaturated servo implicitly, so it stays stable at the scenes' 16 ms steps, while a
+  unsaturated servo implicitly, so it stays stable at the scenes' 16 and 20 ms steps, while a
   saturated one is explicit and, with kv 1.5, chattered around a zero command
   (benchmarks/RESULTS.md, "Physics twin speed: 16 ms steps").  The wheels'
   collision geoms are spheres of the wheel radius: a point contact, as a tyre's, and
