@@ -215,6 +215,9 @@ class WarehouseTeam:
         self._tool_dofs = [int(m_.jnt_dofadr[t.joint]) for t in layout.tools]
         self._tree_awake, self._qvel = sim.data.tree_awake, sim.data.qvel  # MjData's buffers never move
         self._tool_xpos = [sim.data.xpos[t.body] for t in layout.tools]  # each tool's position, a view kept
+        # How high above its floor a tool in a basket may lie: on a pile of every other tool (abstract baskets have
+        # no capacity, and a pile rises above the walls; a fixed window declared a tool on a tall pile outside).
+        self.pile_height = sum(t.height for t in layout.tools)
         self.log: list[str] = []
 
     # -- indices ---------------------------------------------------------------------------------
@@ -232,7 +235,7 @@ class WarehouseTeam:
 
     def tools_in(self, bot: MobileBase) -> list[ToolInfo]:
         """Tools lying in a robot's basket (not the one still in the gripper)."""
-        inside = bot.in_basket_many(self.sim.data.xpos[self._tool_bodies])
+        inside = bot.in_basket_many(self.sim.data.xpos[self._tool_bodies], height=self.pile_height)
         held = self.manip.held
         return [t for t, yes in zip(self.layout.tools, inside) if yes and t is not held]
 
@@ -463,7 +466,7 @@ class WarehouseTeam:
             return
         points = [self._tool_xpos[k].tolist() for k in asleep]
         for bot in moving:
-            for k, inside in zip(asleep, bot.in_basket_many(points)):
+            for k, inside in zip(asleep, bot.in_basket_many(points, height=self.pile_height)):
                 if inside:
                     self._qvel[self._tool_dofs[k] + 2] += 1e-6  # a nudge wakes it (as MobileBase.command wakes its robot)
 
@@ -574,7 +577,7 @@ class _Passing(_ArmMacro):
         return super()._step()
 
     def _placed(self, p) -> bool:
-        return self.team.bots[self.i].in_basket(p)
+        return self.team.bots[self.i].in_basket(p, height=self.team.pile_height)
 
     def _placed_ok(self) -> None:
         team = self.team
