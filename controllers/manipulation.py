@@ -256,6 +256,7 @@ class ArmIK:
         self.collision_zone = 0.3  # m above the obstacles' top: below it the collision limit is active
         self._site_id = m.site(self.site).id
         self._data = self.config.data
+        self.targets_set = 0  # counts set_target calls: a caller may tell that the target is still the one it set
         self._q_index = index(self.qadr)
         self._qp_parts(m)
         self.config.update(q0)
@@ -286,6 +287,15 @@ class ArmIK:
         self._upper = config_limit.upper[self._limit_index]
         self._lower = config_limit.lower[self._limit_index]
         self._jac = np.empty((frame_rows, m.nv))  # the site Jacobian, rewritten whole by mj_jacSite
+        self._jacp, self._jacr = self._jac[:3], self._jac[3:]
+        # every step's intermediate results, written into kept arrays (the same operations, no allocations)
+        self._jac_world, self._jac_task = np.empty((frame_rows, m.nv)), np.empty((frame_rows, m.nv))
+        self._neg_jlog, self._err = np.empty((frame_rows, frame_rows)), np.empty(frame_rows)
+        self._e_posture, self._dq = self._e[frame_rows:], np.empty(m.nv)
+        self._H, self._c = np.empty((m.nv, m.nv)), np.empty(m.nv)
+        self._H_diag = self._H.ravel()[:: m.nv + 1]  # a view on the diagonal
+        k = self._n_config
+        self._h_upper, self._h_lower = self._limit_h[:k], self._limit_h[k : 2 * k]
         self._target_rot = np.empty(9)
         self._solver_bounds: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._collision_G: np.ndarray | None = None  # the limits' and the collision limit's rows, built at first use
@@ -355,6 +365,11 @@ class ArmIK:
         wxyz_xyz = target.wxyz_xyz
         mujoco.mju_mat2Quat(wxyz_xyz[:4], np.ascontiguousarray(rot, dtype=float).reshape(-1))  # as mink.SO3.from_matrix
         wxyz_xyz[4:] = pos
+        self.targets_set += 1
+
+    def holds_target(self, count: int) -> bool:
+        """Whether the target is still the one set by the ``count``-th :meth:`set_target` call."""
+        return count == self.targets_set and self.frame_task.transform_target_to_world is self._target
 
     def set_target_quat(self, pos, quat: np.ndarray) -> None:
         """:meth:`set_target` with the rotation given as a quaternion: the same target as ``set_target(pos,
@@ -390,14 +405,14 @@ class ArmIK:
         m, d, site = self.model, self._data, self._site_id
         xmat = d.site_xmat[site]
         frame = _lie.xmat_xpos_to_wxyz_xyz(xmat, d.site_xpos[site])
-        jac = self._jac
-        mujoco.mj_jacSite(m, d, jac[:3], jac[3:], site)
-        jac = _lie.se3_rotation_adjoint_from_xmat(xmat) @ jac
+        mujoco.mj_jacSite(m, d, self._jacp, self._jacr, site)
+        jac = np.matmul(_lie.se3_rotation_adjoint_from_xmat(xmat), self._jac, out=self._jac_world)
         target = target.wxyz_xyz
         error = _lie.se3_rminus(target, frame)
-        jacobian = -_lie.se3_jlog(_lie.se3_inverse_multiply(target, frame)) @ jac
-        rows = len(jacobian)
-        weighted_error = np.multiply(task.cost, -task.gain * error, out=self._e[:rows])
+        jlog = np.negative(_lie.se3_jlog(_lie.se3_inverse_multiply(target, frame)), out=self._neg_jlog)
+        jacobian = np.matmul(jlog, jac, out=self._jac_task)
+        rows = self._frame_n
+        weighted_error = np.multiply(task.cost, np.multiply(-task.gain, error, out=self._err), out=self._e[:rows])
         np.multiply(task.cost[:, None], jacobian, out=self._W[:rows])
         return task.lm_damping * float(weighted_error @ weighted_error)
 
@@ -408,18 +423,18 @@ class ArmIK:
         posture = self.posture
         q = self._data.qpos
         mu_frame = self._frame_rows()
-        W, e = self._W, self._e
-        e_posture = e[self._frame_n:]
-        np.multiply(posture.cost, -posture.gain * (q - posture.target_q), out=e_posture)
+        W, e, e_posture, dq = self._W, self._e, self._e_posture, self._dq
+        np.multiply(posture.cost, np.multiply(-posture.gain, np.subtract(q, posture.target_q, out=dq), out=dq),
+                    out=e_posture)
         mu = 0.0 + mu_frame + posture.lm_damping * float(e_posture @ e_posture)
-        H = W.T @ W
-        c = -(e @ W)
-        H.ravel()[:: len(q) + 1] += 1e-3 + mu  # a view: H is a new C-contiguous array
+        H = np.matmul(W.T, W, out=self._H)
+        c = np.negative(np.matmul(e, W, out=self._c), out=self._c)
+        self._H_diag += 1e-3 + mu
         gain = self.limits[0].gain
         k, h = self._n_config, self._limit_h
         q_limited = q[self._limited]
-        np.multiply(gain, self._upper - q_limited, out=h[:k])
-        np.multiply(gain, q_limited - self._lower, out=h[k : 2 * k])
+        np.multiply(gain, np.subtract(self._upper, q_limited, out=self._h_upper), out=self._h_upper)
+        np.multiply(gain, np.subtract(q_limited, self._lower, out=self._h_lower), out=self._h_lower)
         if dt != self._velocity_dt:
             h[2 * k :] = self._velocity_h(dt)
             self._velocity_dt = dt
@@ -651,8 +666,12 @@ class Manipulator(Controller):
         seg["t"] += dt
         if self.ticks % self.ik_every == 0:  # an IK tick
             t = min(1.0, (seg["t"] + dt * self.ik_every) / seg["T"])
-            s = 10 * t**3 - 15 * t**4 + 6 * t**5
-            self.ik.set_target_quat(self._reference(seg, s), seg["slerp"](s))
+            # past the segment's end the reference is its end pose: set once (most IK ticks settle there)
+            if t < 1.0 or not self.ik.holds_target(seg.get("end_target", -1)):
+                s = 10 * t**3 - 15 * t**4 + 6 * t**5
+                self.ik.set_target_quat(self._reference(seg, s), seg["slerp"](s))
+                if t == 1.0:
+                    seg["end_target"] = self.ik.targets_set
             self.q_next = self.ik.step(dt * self.ik_every).tolist()
             self.ik_steps += 1
         if seg["t"] < seg["T"]:
