@@ -311,6 +311,7 @@ class ArmIK:
             self._collision_G[:n] = self._limit_rows
             self._collision_h = np.empty(n + cl.max_num_contacts)
             self._collision_scratch = (np.empty(6), np.empty(3), np.empty((3, m.nv)), np.empty((3, m.nv)))
+            self._pair_boxes = [self._pair_box(g1, g2, cl.collision_detection_distance) for g1, g2 in cl.geom_id_pairs]
         n = len(self._limit_rows)
         G, h = self._collision_G, self._collision_h
         rows, bounds = G[n:], h[n:]
@@ -319,7 +320,14 @@ class ArmIK:
         bounds[:] = np.inf
         fromto, normal, jac1, jac2 = self._collision_scratch
         distmax, min_dist = cl.collision_detection_distance, cl.minimum_distance_from_collisions
-        for k, (g1, g2) in enumerate(cl.geom_id_pairs):
+        xpos = d.geom_xpos
+        for k, ((g1, g2), box) in enumerate(zip(cl.geom_id_pairs, self._pair_boxes)):
+            if box is not None:  # the geom's bounding sphere is far from the box: MuJoCo would return distmax
+                g, (cx, cy, cz), (hx, hy, hz), reach2 = box
+                x, y, z = xpos[g].tolist()
+                dx, dy, dz = max(abs(x - cx) - hx, 0.0), max(abs(y - cy) - hy, 0.0), max(abs(z - cz) - hz, 0.0)
+                if dx * dx + dy * dy + dz * dz > reach2:
+                    continue
             dist = mujoco.mj_geomDistance(m, d, g1, g2, distmax, fromto)
             if abs(dist - distmax) < 1e-12:
                 continue
@@ -330,6 +338,18 @@ class ArmIK:
                 bounds[k] = cl.bound_relaxation
             rows[k] = (-1.0 if dist >= 0 else 1.0) * row
         return G, h
+
+    def _pair_box(self, g1: int, g2: int, distmax: float) -> tuple | None:
+        """For a pair of a geom and an obstacle box fixed in the world, axis-aligned: (the geom, the box's centre and
+        half sizes, the squared distance from the box beyond which the geom's bounding sphere stays farther than
+        ``distmax`` from it, with 1 cm to spare); else None (the pair is always measured)."""
+        m = self.model
+        for box, other in ((g1, g2), (g2, g1)):
+            if (m.geom_bodyid[box] == 0 and m.geom_type[box] == mujoco.mjtGeom.mjGEOM_BOX
+                    and np.array_equal(m.geom_quat[box], [1.0, 0.0, 0.0, 0.0])):
+                reach = float(m.geom_rbound[other]) + distmax + 0.01
+                return other, tuple(m.geom_pos[box].tolist()), tuple(m.geom_size[box].tolist()), reach * reach
+        return None
 
     def _velocity_h(self, dt: float) -> np.ndarray:
         """The velocity limit's right-hand side for steps of dt (both signs)."""
