@@ -139,7 +139,10 @@ class MobileBase:
             self._qvel[self.dadr] += 1e-6  # a sleeping robot (it may sleep while still) wakes to move
 
     def stop(self) -> None:
-        self.command(0.0, 0.0)
+        """``command(0.0, 0.0)``: both wheels' set points zero, no wake (called every tick of a wait)."""
+        ctrl = self._ctrl
+        ctrl[self._left] = 0.0
+        ctrl[self._right] = 0.0
 
     # -- the basket ------------------------------------------------------------------
 
@@ -320,9 +323,10 @@ class Arm:
         ctrl += [float(opening)] * self._n_grip
         if not self._awake[self.tree]:  # as _set, once for the joints and once for the gripper
             old = self._ctrl[self._joint_and_grip].tolist()
-            for part in (slice(0, n), slice(n, None)):
-                if any(abs(a - b) > 1e-9 for a, b in zip(old[part], ctrl[part])):
-                    self._qvel[self._wake_dof] += 1e-6
+            if old != ctrl:  # the same set points again (an arm asleep while it holds): none changed
+                for part in (slice(0, n), slice(n, None)):
+                    if any(abs(a - b) > 1e-9 for a, b in zip(old[part], ctrl[part])):
+                        self._qvel[self._wake_dof] += 1e-6
         self._ctrl[self._joint_and_grip] = ctrl
 
     def _set(self, actuators: slice | np.ndarray, ctrl) -> None:
@@ -333,7 +337,7 @@ class Arm:
                 new = ctrl.tolist()
             else:
                 new = ctrl if isinstance(ctrl, list) else [float(ctrl)] * len(old)
-            if any(abs(a - b) > 1e-9 for a, b in zip(old, new)):
+            if old != new and any(abs(a - b) > 1e-9 for a, b in zip(old, new)):
                 self._qvel[self._wake_dof] += 1e-6
         self._ctrl[actuators] = ctrl
 
