@@ -303,7 +303,8 @@ class ArmIK:
     def _with_collision_rows(self, h_limits: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
         """The limits' rows followed by :class:`mink.CollisionAvoidanceLimit`'s (one per geom pair: zero, with an
         infinite bound, when the pair is farther apart than the detection distance), computed as mink does but
-        into kept arrays."""
+        into kept arrays.  With no pair that near, the limits' rows alone: rows with an infinite bound are never
+        active in daqp, so the solution is the same (the state hashes tell)."""
         cl, m, d = self.collision_limit, self.model, self.config.data
         if self._collision_G is None:
             n = len(self._limit_rows)
@@ -312,15 +313,10 @@ class ArmIK:
             self._collision_h = np.empty(n + cl.max_num_contacts)
             self._collision_scratch = (np.empty(6), np.empty(3), np.empty((3, m.nv)), np.empty((3, m.nv)))
             self._pair_boxes = [self._pair_box(g1, g2, cl.collision_detection_distance) for g1, g2 in cl.geom_id_pairs]
-        n = len(self._limit_rows)
-        G, h = self._collision_G, self._collision_h
-        rows, bounds = G[n:], h[n:]
-        h[:n] = h_limits
-        rows[:] = 0.0
-        bounds[:] = np.inf
         fromto, normal, jac1, jac2 = self._collision_scratch
         distmax, min_dist = cl.collision_detection_distance, cl.minimum_distance_from_collisions
         xpos = d.geom_xpos
+        near = []  # (pair index, bound, row) of the pairs within the detection distance
         for k, ((g1, g2), box) in enumerate(zip(cl.geom_id_pairs, self._pair_boxes)):
             if box is not None:  # the geom's bounding sphere is far from the box: MuJoCo would return distmax
                 g, (cx, cy, cz), (hx, hy, hz), reach2 = box
@@ -332,11 +328,19 @@ class ArmIK:
             if abs(dist - distmax) < 1e-12:
                 continue
             row = compute_contact_normal_jacobian(m, d, g1, g2, fromto, normal, jac1, jac2)
-            if dist > min_dist:
-                bounds[k] = (cl.gain * (dist - min_dist) / dt) + cl.bound_relaxation
-            else:
-                bounds[k] = cl.bound_relaxation
-            rows[k] = (-1.0 if dist >= 0 else 1.0) * row
+            bound = (cl.gain * (dist - min_dist) / dt) + cl.bound_relaxation if dist > min_dist else cl.bound_relaxation
+            near.append((k, bound, (-1.0 if dist >= 0 else 1.0) * row))
+        if not near:
+            return self._limit_rows, h_limits
+        n = len(self._limit_rows)
+        G, h = self._collision_G, self._collision_h
+        rows, bounds = G[n:], h[n:]
+        h[:n] = h_limits
+        rows[:] = 0.0
+        bounds[:] = np.inf
+        for k, bound, row in near:
+            bounds[k] = bound
+            rows[k] = row
         return G, h
 
     def _pair_box(self, g1: int, g2: int, distmax: float) -> tuple | None:
