@@ -100,3 +100,16 @@ def test_in_basket_is_the_rotated_box_test_near_and_far():
             assert bot.in_basket(p, margin, height) == plain
             inside += plain
     assert inside > 20  # the box was hit, not only missed
+
+
+@pytest.mark.parametrize("asleep", [False, True])
+def test_stop_writes_what_a_zero_command_writes(asleep):
+    scenes = [arena.robot_scene("turtlebot2", pose=(1.0, 2.0, 0.7)) for _ in range(2)]
+    for _, data, bot, _ in scenes:
+        data.ctrl[bot.actuators] = [1.5, -0.5]  # it was driving
+        data.tree_awake[bot.tree] = 0 if asleep else 1
+    (_, d_plain, plain, _), (_, d_fast, fast, _) = scenes
+    plain.command(0.0, 0.0)
+    fast.stop()
+    assert np.array_equal(d_plain.ctrl, d_fast.ctrl) and np.array_equal(d_plain.qvel, d_fast.qvel)
+    assert np.signbit(d_fast.ctrl[fast.actuators]).sum() == np.signbit(d_plain.ctrl[plain.actuators]).sum()

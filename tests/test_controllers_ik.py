@@ -59,3 +59,16 @@ def test_set_target_is_minks_target(ik):
     ours = ik.frame_task.transform_target_to_world.wxyz_xyz.copy()
     ik.frame_task.set_target(mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(rot), pos))
     assert np.array_equal(ours, ik.frame_task.transform_target_to_world.wxyz_xyz)
+
+
+def test_holds_target_until_the_target_is_set_again(ik):
+    """The manipulator sets a segment's end target once while it settles: the IK tells whether it is still set."""
+    rot, pos = top_down(0.2), np.array([0.5, 0.0, 1.0])
+    ik.set_target(pos, rot)
+    count = ik.targets_set
+    ik.step(0.16)
+    assert ik.holds_target(count)
+    ik.set_target(pos, rot)  # the same pose again is another setting
+    assert not ik.holds_target(count) and ik.holds_target(ik.targets_set)
+    ik.frame_task.set_target(mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(rot), pos))  # not ours
+    assert not ik.holds_target(ik.targets_set)
