@@ -292,6 +292,8 @@ class ArmIK:
         self._jac_world, self._jac_task = np.empty((frame_rows, m.nv)), np.empty((frame_rows, m.nv))
         self._neg_jlog, self._err = np.empty((frame_rows, frame_rows)), np.empty(frame_rows)
         self._e_posture, self._dq = self._e[frame_rows:], np.empty(m.nv)
+        self._W_frame, self._e_frame = self._W[:frame_rows], self._e[:frame_rows]
+        self._site_xmat, self._site_xpos = self._data.site_xmat[self._site_id], self._data.site_xpos[self._site_id]
         self._H, self._c = np.empty((m.nv, m.nv)), np.empty(m.nv)
         self._H_diag = self._H.ravel()[:: m.nv + 1]  # a view on the diagonal
         k = self._n_config
@@ -427,17 +429,16 @@ class ArmIK:
         if target is None:
             raise self.mink.exceptions.TargetNotSet(type(task).__name__)
         m, d, site = self.model, self._data, self._site_id
-        xmat = d.site_xmat[site]
-        frame = _lie.xmat_xpos_to_wxyz_xyz(xmat, d.site_xpos[site])
+        xmat = self._site_xmat
+        frame = _lie.xmat_xpos_to_wxyz_xyz(xmat, self._site_xpos)
         mujoco.mj_jacSite(m, d, self._jacp, self._jacr, site)
         jac = np.matmul(_lie.se3_rotation_adjoint_from_xmat(xmat), self._jac, out=self._jac_world)
         target = target.wxyz_xyz
         error = _lie.se3_rminus(target, frame)
         jlog = np.negative(_lie.se3_jlog(_lie.se3_inverse_multiply(target, frame)), out=self._neg_jlog)
         jacobian = np.matmul(jlog, jac, out=self._jac_task)
-        rows = self._frame_n
-        weighted_error = np.multiply(task.cost, np.multiply(-task.gain, error, out=self._err), out=self._e[:rows])
-        np.multiply(task.cost[:, None], jacobian, out=self._W[:rows])
+        weighted_error = np.multiply(task.cost, np.multiply(-task.gain, error, out=self._err), out=self._e_frame)
+        np.multiply(task.cost[:, None], jacobian, out=self._W_frame)
         return task.lm_damping * float(weighted_error @ weighted_error)
 
     def _solve(self, dt: float, collision: bool) -> np.ndarray:
