@@ -152,14 +152,17 @@ def tool_file(type_name: str, path: Path) -> Path:
     return f
 
 
+# the arena template and the fixed objects, under scenes/: composed into every arena, digested by its version
+ARENA_FILE, TABLE_FILE, HUMAN_FILE = Path("arenas/warehouse.xml"), Path("objects/table.xml"), Path("objects/human.xml")
+
+
 def scene_files(scenario: str | Scenario | Path, mobile: str | None = None, arm: str | None = None) -> list[Path]:
     """Every file :func:`compose` builds this scenario's arena from (the physics version digests them)."""
     s = _scenario(scenario)
     cfg = physics_config(s)
     types = s.fields.section("tools").get("types", list)
     robot_specs = [robots.get(mobile or cfg.mobile, kind="mobile"), robots.get(arm or cfg.arm, kind="arm")]
-    return ([scenes_dir() / "arenas" / "warehouse.xml", scenes_dir() / "objects" / "table.xml",
-             scenes_dir() / "objects" / "human.xml"]
+    return ([scenes_dir() / f for f in (ARENA_FILE, TABLE_FILE, HUMAN_FILE)]
             + [tool_file(t, s.path) for t in types]
             + [f for spec in robot_specs for f in (spec.path, spec.mjcf_path)])
 
@@ -263,7 +266,7 @@ def compose(
         facts.starts = list(cfg.starts)
     mobile_spec = robots.get(mobile or cfg.mobile, kind="mobile")
     arm_spec = robots.get(arm or cfg.arm, kind="arm")
-    root = mjcf.from_path(str(scenes_dir() / "arenas" / "warehouse.xml"))
+    root = mjcf.from_path(str(scenes_dir() / ARENA_FILE))
     root.model = s.id
     root.option.timestep = cfg.timestep
 
@@ -276,7 +279,7 @@ def compose(
         )
 
     # table
-    table = mjcf.from_path(str(scenes_dir() / "objects" / "table.xml"))
+    table = mjcf.from_path(str(scenes_dir() / TABLE_FILE))
     table.model = "table"
     sx, sy = facts.table_size
     h = cfg.table_height
@@ -312,7 +315,7 @@ def compose(
 
     # workers
     for i, (x, y, yaw) in enumerate(human_positions(facts, cfg)):
-        human = mjcf.from_path(str(scenes_dir() / "objects" / "human.xml"))
+        human = mjcf.from_path(str(scenes_dir() / HUMAN_FILE))
         human.model = f"human_{i}"
         frame = root.attach(human)
         frame.pos = [x, y, 0.0]
@@ -590,7 +593,7 @@ def robot_scene(name: str, pose: tuple[float, float, float] = (0.0, 0.0, 0.0), c
     Mobile robots get a free joint; arms stand at ``pose`` and start at home.
     """
     spec = robots.get(name)
-    root = mjcf.from_path(str(scenes_dir() / "arenas" / "warehouse.xml"))
+    root = mjcf.from_path(str(scenes_dir() / ARENA_FILE))
     root.model = f"{name}_scene"
     root.option.timestep = timestep
     robot = spec.mjcf()
