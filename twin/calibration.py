@@ -14,9 +14,21 @@ The Fetch's families also keep one entry per macro-action (``per_action``:
 ``Pass-to-M0``, ``Pass-to-M1``, ``Search-Tool2`` …), because the index is a
 parameter the abstract domain knows when the macro-action starts and the
 physics can depend on it: a pass to TurtleBot 1 takes a tick longer than one
-to TurtleBot 0 (its table spot is farther from the arm).  The abstract domain
-draws from the macro-action's own entry and falls back to the family's pooled
-entry where there is none (files written before ``per_action`` existed).
+to TurtleBot 0 (its table spot is farther from the arm).  Each of those is
+split again by the staging slot the tool is passed from or placed into and by
+the number of tools staged when the macro-action starts (``per_slot`` →
+``per_staged``): the slot decides how far the arm reaches — a pass from slot 1,
+on TurtleBot 1's side, to TurtleBot 0 takes 7–8 ticks against 4 from slot 0 —
+and the abstract domain books the same slots
+(:meth:`twin.domains.warehouse.Warehouse.staging_key`).  The abstract domain
+draws from the most specific entry observed and falls back to the
+macro-action's, then to the family's pooled entry (files written before
+``per_slot`` or ``per_action`` existed).
+
+Policies: ``scripted`` (the scenario's scripted team), ``stocked`` (the same
+team with a Fetch that searches whenever a slot is free, so passes also start
+with both slots full and from slot 1, which the scripted team hardly does),
+``random`` (uniform macro-actions), or a comma-separated mix played in turn.
 
 A :class:`Calibration` is written as JSON (per family: count, success rate,
 duration mean, quantiles and histogram, and for the Fetch the same per
@@ -94,28 +106,31 @@ class Calibration:
     speed: float | None  # metres per tick
     meta: dict = field(default_factory=dict)
 
-    def entry(self, name: str) -> dict | None:
-        """The statistics ``name`` is drawn from: its own entry if observed, else its family's, else ``None``."""
+    def entry(self, name: str, slot: int | None = None, staged: int | None = None) -> dict | None:
+        """The statistics ``name`` is drawn from, the most specific observed of: its entry for staging
+        ``slot`` with ``staged`` tools staged, for ``slot``, its own, its family's; ``None`` if never observed."""
         pooled = self.macro_actions.get(family(name))
         if not pooled:
             return None
-        own = pooled.get("per_action", {}).get(name)
-        for candidate in (own, pooled):
+        own = pooled.get("per_action", {}).get(name) or {}
+        in_slot = (own.get("per_slot", {}).get(str(slot)) if slot is not None else None) or {}
+        with_staged = in_slot.get("per_staged", {}).get(str(staged)) if staged is not None else None
+        for candidate in (with_staged, in_slot, own, pooled):
             if candidate and candidate["count"]:
                 return candidate
         return None
 
-    def duration_sampler(self, name: str):
-        """``rng -> ticks`` drawing from the macro-action's histogram, or ``None`` if it was never observed."""
-        entry = self.entry(name)
+    def duration_sampler(self, name: str, slot: int | None = None, staged: int | None = None):
+        """``rng -> ticks`` drawing from :meth:`entry`'s histogram, or ``None`` if it was never observed."""
+        entry = self.entry(name, slot, staged)
         if entry is None:
             return None
         hist = entry["duration"]["histogram"]
         ticks, counts = list(hist["ticks"]), list(hist["counts"])
         return lambda rng: rng.choices(ticks, weights=counts)[0]
 
-    def success_rate(self, name: str) -> float:
-        entry = self.entry(name)
+    def success_rate(self, name: str, slot: int | None = None, staged: int | None = None) -> float:
+        entry = self.entry(name, slot, staged)
         return float(entry["success_rate"]) if entry else 1.0
 
     def to_json(self) -> dict:
@@ -153,7 +168,11 @@ class Calibration:
                 if family(action) != name:
                     raise CalibrationError(f"{path}: macro_actions.{name}.per_action.{action} is not a {name} "
                                            f"macro-action")
-                _check_entry(path, f"macro_actions.{name}.per_action.{action}", own)
+                where = f"macro_actions.{name}.per_action.{action}"
+                _check_entry(path, where, own)
+                _check_split(path, where, own, "per_slot", equal=False)
+                for slot, in_slot in own.get("per_slot", {}).items():
+                    _check_split(path, f"{where}.per_slot.{slot}", in_slot, "per_staged", equal=True)
         speed = raw.get("turtlebot_speed")
         if speed is not None and not speed > 0:
             raise CalibrationError(f"{path}: turtlebot_speed must be positive, got {speed}")
@@ -176,36 +195,67 @@ def _check_entry(path: Path, where: str, entry) -> None:
                                f"matching ticks (whole numbers >= 1) and counts (summing to count)")
 
 
+def _check_split(path: Path, where: str, entry: dict, field_name: str, equal: bool) -> None:
+    """``entry[field_name]`` splits ``entry``'s samples by a whole number (slot, tools staged): every part a
+    well-formed entry, their counts summing to ``entry``'s (``equal``) or at most to it (samples without a slot)."""
+    parts = entry.get(field_name, {})
+    if not isinstance(parts, dict):
+        raise CalibrationError(f"{path}: {where}.{field_name} must map whole numbers to statistics")
+    for key, part in parts.items():
+        if not key.isdigit():
+            raise CalibrationError(f"{path}: {where}.{field_name}.{key} is not a whole number")
+        _check_entry(path, f"{where}.{field_name}.{key}", part)
+    total = sum(part["count"] for part in parts.values())
+    if parts and (total != entry["count"] if equal else total > entry["count"]):
+        raise CalibrationError(f"{path}: the counts of {where}.{field_name} sum to {total}, "
+                               f"{'not' if equal else 'more than'} {where}'s count {entry['count']}")
+
+
+def _policy(scenario_id: str, name: str, domain, seed: int):
+    """The actor for one calibration episode."""
+    from twin import registry
+    from twin.policies import RandomPolicy
+
+    if name == "random":
+        return RandomPolicy(domain, seed)
+    make = getattr(registry.entry(scenario_id).module, f"{name}_policy", None) if name in POLICIES else None
+    if make is None:
+        raise ValueError(f"unknown calibration policy {name!r}; choose from {', '.join(POLICIES)} "
+                         f"(or a comma-separated mix)")
+    return make(domain)
+
+
+POLICIES = ("scripted", "stocked", "random")
+
+
 def calibrate(scenario_id: str, trials: int, seed: int = 0, policy: str = "scripted", progress: bool = True,
               **options) -> Calibration:
     """Play ``trials`` episodes on the scenario's twin and summarise its macro-actions."""
     from twin import registry
-    from twin.policies import RandomPolicy
 
     if trials < 1:
         raise ValueError(f"--trials must be at least 1, got {trials}")
+    policies = policy.split(",")
     env = registry.make(scenario_id, fidelity="physics", **options)
     domain = env.domain
     stats: dict[str, MacroStats] = {}
-    fetch_stats: dict[str, MacroStats] = {}  # per macro-action of the Fetch: Pass-to-M0, Pass-to-M1, ...
+    fetch_stats: dict[tuple, MacroStats] = {}  # the Fetch's: (Pass-to-M0,), (Pass-to-M0, slot), (.., slot, staged)
     travel = [0.0, 0]  # metres, ticks
     rng = random.Random(seed)
-    for _ in tqdm(range(trials), desc=f"calibrating {scenario_id}", disable=not progress):
+    for trial in tqdm(range(trials), desc=f"calibrating {scenario_id}", disable=not progress):
         episode_seed = rng.getrandbits(31)
-        if policy == "scripted":
-            actor = registry.entry(scenario_id).module.scripted_policy(domain)
-        elif policy == "random":
-            actor = RandomPolicy(domain, episode_seed)
-        else:
-            raise ValueError(f"unknown calibration policy {policy!r}; choose 'scripted' or 'random'")
+        actor = _policy(scenario_id, policies[trial % len(policies)], domain, episode_seed)
         decision = env.reset_decision(seed=episode_seed)
         distance = [0.0] * domain.n_tbs
+        staging = None  # the staging key of the Fetch's running macro-action
         while not decision.done:
             actions = actor.act(decision)
             for i in range(domain.n_tbs):
                 if decision.ready[i]:
                     tx, ty = domain.targets[i][actions[i]]
                     distance[i] = math.hypot(tx - domain.tb_x[i], ty - domain.tb_y[i])
+            if decision.ready[domain.fetch]:
+                staging = domain.staging_key(actions[domain.fetch])
             decision = env.step_decision(actions)
             for i, ready in enumerate(decision.ready):
                 if not ready or decision.status[i] == RUNNING:
@@ -214,7 +264,8 @@ def calibrate(scenario_id: str, trials: int, seed: int = 0, policy: str = "scrip
                 ok = decision.status[i] == SUCCEEDED
                 entries = [stats.setdefault(family(name), MacroStats())]
                 if i == domain.fetch and name != family(name):
-                    entries.append(fetch_stats.setdefault(name, MacroStats()))
+                    keys = [(name,)] + ([(name, staging[0]), (name, *staging)] if staging else [])
+                    entries += [fetch_stats.setdefault(key, MacroStats()) for key in keys]
                 for entry in entries:
                     entry.durations.append(decision.agent_duration[i])
                     entry.successes += ok
@@ -225,6 +276,13 @@ def calibrate(scenario_id: str, trials: int, seed: int = 0, policy: str = "scrip
     meta = {"fidelity": "physics", "policy": policy, "trials": trials, "seed": seed,
             "tick_seconds": domain.team.tick_control * domain.arena.sim.control_dt}
     families = {k: v.to_json() for k, v in sorted(stats.items())}
-    for name, entry in sorted(fetch_stats.items()):
-        families[family(name)].setdefault("per_action", {})[name] = entry.to_json()
+    for key, entry in sorted(fetch_stats.items()):
+        name = key[0]
+        own = families[family(name)].setdefault("per_action", {})
+        if len(key) == 1:
+            own[name] = entry.to_json()
+        elif len(key) == 2:
+            own[name].setdefault("per_slot", {})[str(key[1])] = entry.to_json()
+        else:
+            own[name]["per_slot"][str(key[1])].setdefault("per_staged", {})[str(key[2])] = entry.to_json()
     return Calibration(scenario_id, env.version, families, speed, meta)

@@ -90,11 +90,16 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     result = calibrate(args.scenario, args.trials, seed=args.seed, policy=args.policy, **dict(args.option))
     out = result.write(args.out or Path("calibration") / f"{args.scenario}.json")
     print(f"calibration of {args.scenario} (version {result.version}), {args.trials} {args.policy} episodes -> {out}")
-    print(f"{'macro-action':<14} {'count':>6} {'success':>8} {'mean ticks':>11}  quantiles 10/50/90 %")
+    print(f"{'macro-action':<22} {'count':>6} {'success':>8} {'mean ticks':>11}  quantiles 10/50/90 %")
     for family, pooled in result.macro_actions.items():
-        for name, entry in [(family, pooled), *pooled.get("per_action", {}).items()]:
+        rows = [(family, pooled)]
+        for action, own in pooled.get("per_action", {}).items():
+            rows.append(("  " + action, own))
+            for slot, in_slot in own.get("per_slot", {}).items():
+                rows += [(f"    slot {slot}, {n} staged", e) for n, e in in_slot.get("per_staged", {}).items()]
+        for name, entry in rows:
             q = entry["duration"]["quantiles"]
-            print(f"{name if name == family else '  ' + name:<14} {entry['count']:>6} {entry['success_rate']:>8.2f} "
+            print(f"{name:<22} {entry['count']:>6} {entry['success_rate']:>8.2f} "
                   f"{entry['duration']['mean']:>11.2f}  {q['0.1']:g} / {q['0.5']:g} / {q['0.9']:g}")
     print(f"TurtleBot speed {result.speed} m per tick (straight-line, Go-W and Go-TR)")
     return 0
@@ -132,7 +137,9 @@ def build_parser() -> argparse.ArgumentParser:
                                          "for the abstract scenario's calibration=PATH option")
     p.add_argument("scenario")
     p.add_argument("--trials", type=int, default=20, help="episodes to play on the twin")
-    p.add_argument("--policy", choices=["scripted", "random"], default="scripted")
+    p.add_argument("--policy", default="scripted",
+                   help="scripted, stocked (its Fetch fills both staging slots), random, or a comma-separated mix "
+                        "played in turn (default: scripted)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", metavar="FILE.json", help="default: calibration/SCENARIO.json")
     p.add_argument("--option", "-o", type=parse_assignment, action="append", default=[],

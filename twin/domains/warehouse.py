@@ -32,7 +32,9 @@ advances (it sees the TurtleBots as moved this tick); the humans advance.
 * Search-Tool(j), ``search_ticks`` ticks: at the end, tool j is appended to the
   staging list if it holds fewer than ``staging_capacity`` tools and fewer than
   ``per_type`` tools of type j were ever found; otherwise the Fetch idled and
-  the macro-action ends FAILED (no penalty).
+  the macro-action ends FAILED (no penalty).  The domain also books the
+  staging slot each staged tool lies in, as the twin places them (the lowest
+  slot no staged tool lies in); only calibrated durations read it.
 * Pass-to-M(i), ``pass_ticks`` ticks: succeeds iff TurtleBot i is waiting at its
   table spot both on the first tick (after the TurtleBots moved) and on the
   last tick of the pass (its Go-Tool may have timed out on that very tick).
@@ -76,9 +78,11 @@ Calibrated durations (option ``calibration=PATH``, a file written by ``twin
 calibrate``, :mod:`twin.calibration`): the TurtleBots move at the calibrated
 speed (straight-line metres per tick on the twin); each Search-Tool and
 Pass-to-M lasts a number of ticks drawn from the twin's histogram for that
-macro-action (``Pass-to-M1``: passes to TurtleBot 1, which take longer than
-to TurtleBot 0), or for its family in a file without per-macro-action
-entries, and one that would succeed here fails with the twin's failure rate
+macro-action, staging slot and number of tools staged when it starts
+(``Pass-to-M0`` from slot 1, on TurtleBot 1's side, with one tool staged:
+:meth:`Warehouse.staging_key`), falling back to the macro-action's entry
+over every slot, then to its family's, for keys never observed and older
+files; and one that would succeed here fails with the twin's failure rate
 (a fumbled pass costs ``failed_pass`` and keeps the tool staged; a fumbled
 search stages nothing) — all drawn from the domain's rng.  Wait-M and Go-Tool's
 wait keep their nominal ticks.  Without the option nothing is drawn and the
@@ -186,14 +190,20 @@ class Warehouse(Domain):
         )
         self.action_names = (tb_actions,) * m + (fetch_actions,)
         self.calibration = calibration
-        self._draw_cost = self._success = None
+        self._draws = None  # with a calibration: per Fetch macro-action, per staging key, (duration draw, success)
+        self._f_success = None  # the success rate drawn for the Fetch's running macro-action
         if calibration is not None:
             if calibration.speed is not None:
                 self.speed = calibration.speed
-            nominal = [lambda rng, c=c: c for c in self.fetch_costs]
-            drawn = [calibration.duration_sampler(name) for name in fetch_actions]
-            self._draw_cost = [nominal[0]] + [d or c for d, c in zip(drawn[1:], nominal[1:])]  # Wait-M stays 1 tick
-            self._success = [1.0] + [calibration.success_rate(name) for name in fetch_actions[1:]]
+            keys = [None] + [(slot, n) for slot in range(staging_capacity) for n in range(staging_capacity + 1)]
+            self._draws = [{key: (lambda rng, c=self.fetch_costs[0]: c, 1.0) for key in keys}]  # Wait-M stays 1 tick
+            for a, name in enumerate(fetch_actions[1:], start=1):
+                draws = {}
+                for key in keys:
+                    drawn = calibration.duration_sampler(name, *(key or ()))
+                    draws[key] = (drawn or (lambda rng, c=self.fetch_costs[a]: c),
+                                  calibration.success_rate(name, *(key or ())))
+                self._draws.append(draws)
         self.n_subtasks = k + 1
         self._loc_size = n + 3
         self._human_size = self.n_subtasks * n
@@ -220,6 +230,7 @@ class Warehouse(Domain):
         self.f_new = False
         self.f_failed = False
         self.staged: list[int] = []
+        self.staged_slots: list[int] = []  # the staging slot each staged tool lies in (the twin's slots)
         self.found = [0] * k
         self.h_step = [0] * n
         self.h_left = [s[0] for s in self.subtask_ticks]
@@ -284,7 +295,11 @@ class Warehouse(Domain):
             a = self.f_act
             if self.f_new:
                 self.f_new = False
-                self.f_left = self.fetch_costs[a] if self._draw_cost is None else self._draw_cost[a](self.rng)
+                if self._draws is None:
+                    self.f_left = self.fetch_costs[a]
+                else:
+                    draw, self._f_success = self._draws[a][self.staging_key(a)]
+                    self.f_left = draw(self.rng)
                 self.f_cost = self.f_left
                 if self.pass_offset <= a < self.search_offset:
                     self.f_failed = not self._waiting(a - self.pass_offset)
@@ -337,17 +352,19 @@ class Warehouse(Domain):
         if a < self.search_offset:
             i = a - self.pass_offset
             failed, self.f_failed = self.f_failed, False
-            if failed or not self._waiting(i) or (self.staged and self._fumbled(a)):
+            if failed or not self._waiting(i) or (self.staged and self._fumbled()):
                 self.status[f] = FAILED
                 return self.rewards["failed_pass"]
             if self.staged:
                 self.basket[i][self.staged.pop(0)] += 1
+                self.staged_slots.pop(0)
             self.status[i] = SUCCEEDED
             self.tb_waited[i] = 0
             self.status[f] = SUCCEEDED
             return 0.0
         j = a - self.search_offset
-        if len(self.staged) < self.staging_capacity and self.found[j] < self.per_type and not self._fumbled(a):
+        if len(self.staged) < self.staging_capacity and self.found[j] < self.per_type and not self._fumbled():
+            self.staged_slots.append(self.free_slot())
             self.staged.append(j)
             self.found[j] += 1
             self.status[f] = SUCCEEDED
@@ -364,9 +381,27 @@ class Warehouse(Domain):
         """A fresh abstract world with the same parameters, for planning by simulation."""
         return copy.deepcopy(self)
 
-    def _fumbled(self, a: int) -> bool:
-        """With a calibration: the Fetch's macro-action ``a`` fails as often as on the twin."""
-        return self._success is not None and self.rng.random() >= self._success[a]
+    def _fumbled(self) -> bool:
+        """With a calibration: the Fetch's running macro-action fails as often as on the twin."""
+        return self._f_success is not None and self.rng.random() >= self._f_success
+
+    def free_slot(self) -> int:
+        """The staging slot a Search-Tool places into: the lowest one no staged tool lies in (as on the twin)."""
+        return next(k for k in range(self.staging_capacity) if k not in self.staged_slots)
+
+    def staging_key(self, a: int) -> tuple[int, int] | None:
+        """``(slot, tools staged)`` for the Fetch's macro-action ``a`` starting now, ``None`` if it moves no tool.
+
+        A pass hands over the first staged tool, from its slot; a search that
+        can succeed places its tool into :meth:`free_slot`.  On the twin the
+        slot decides how far the arm reaches (slot 1 lies on TurtleBot 1's
+        side), so calibrated durations are drawn per key."""
+        staged = len(self.staged)
+        if self.pass_offset <= a < self.search_offset:
+            return (self.staged_slots[0], staged) if staged else None
+        if a >= self.search_offset and staged < self.staging_capacity and self.found[a - self.search_offset] < self.per_type:
+            return (self.free_slot(), staged)
+        return None
 
     def _staged_counts(self) -> list[int]:
         counts = [0] * self.n_types
@@ -759,3 +794,9 @@ class ScriptedPolicy:
 
 def scripted_policy(domain: Warehouse) -> ScriptedPolicy:
     return ScriptedPolicy(domain)
+
+
+def stocked_policy(domain: Warehouse) -> ScriptedPolicy:
+    """The scripted team with a Fetch that never holds a staged tool for an arriving TurtleBot: it searches
+    whenever a slot is free, so its passes also start with both slots full and from slot 1 (calibration)."""
+    return ScriptedPolicy(domain, hold=0)

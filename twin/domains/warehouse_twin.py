@@ -19,7 +19,7 @@ scripted policy, which reads those books — run unchanged on it.
   ``AT_WAYPOINT`` of where that macro-action stops: the waypoint, or the
   free point beside it when another robot occupies it —
   ``WarehouseTeam.berth``; abstract TurtleBots may share a waypoint), the tools in each basket, the staged tools (the
-  team's staging list, tools that are still in their slot), the tools taken
+  team's staging list, tools that are still in their slot, and their slots), the tools taken
   from the supply stacks (``found``), which TurtleBot stands beside the table
   (``team.at_spot``), the Fetch's progress (nominal ticks left of its
   macro-action).
@@ -173,6 +173,7 @@ class WarehouseTwin(Warehouse):
             self.basket[i] = team.basket_counts(i)
         self._at_spot = [team.at_spot(i) for i in range(self.n_tbs)]
         self.staged = [tool.type for tool, _ in team.staged]
+        self.staged_slots = [slot for _, slot in team.staged]
         self.found = [self.per_type - len(team.supply_tools(j)) for j in range(self.n_types)]
         fetch = team.controllers[self.fetch]
         if fetch is not None and fetch.status is Status.RUNNING:

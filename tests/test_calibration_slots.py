@@ -1,0 +1,143 @@
+"""Calibration by staging slot: the abstract warehouse books the twin's slots and draws each slot's durations (issue 5)."""
+
+import json
+
+import numpy as np
+import pytest
+
+import twin
+from twin import registry
+from twin.calibration import CalibrationError
+from twin.core import RUNNING, SUCCEEDED
+from twin.domains.warehouse import scripted_policy, stocked_policy
+
+
+class SlotProbe:
+    """On the twin: at every Fetch start, the abstract staging key from the books beside the controller's slot;
+    at every Fetch end, the books' slots beside what the abstract bookkeeping makes of the slots before."""
+
+    def __init__(self) -> None:
+        self.starts: list[tuple] = []
+        self.ends: list[tuple] = []
+        self.before = None
+
+    def episode_started(self, engine) -> None:
+        self.before = None
+
+    def macro_started(self, engine, agent: int) -> None:
+        d = engine.domain
+        if agent != d.fetch:
+            return
+        key = d.staging_key(d.f_act)
+        controller = d.team.controllers[d.fetch]
+        self.starts.append((d.action_names[d.fetch][d.f_act], key, getattr(controller, "slot", None), len(d.team.staged)))
+        self.before = (d.f_act, key, list(d.staged_slots))
+
+    def after_tick(self, engine, reward: float) -> None:
+        d = engine.domain
+        if self.before is None or d.status[d.fetch] == RUNNING or engine.truncated:
+            return
+        a, key, slots = self.before
+        self.before = None
+        if d.status[d.fetch] != SUCCEEDED or key is None:  # a failed or empty macro-action moves no tool
+            return
+        expected = slots[1:] if a < d.search_offset else slots + [key[0]]
+        self.ends.append((d.action_names[d.fetch][a], expected, list(d.staged_slots)))
+
+
+def test_the_abstract_staging_slots_are_the_twins():
+    env = registry.make("warehouse-c", fidelity="physics", horizon=100)
+    probe = SlotProbe()
+    env.engine.observers.append(probe)
+    for seed in range(4):
+        decision = env.reset_decision(seed=seed)
+        policy = stocked_policy(env.domain)
+        while not decision.done:
+            decision = env.step_decision(policy.act(decision))
+        slot_one = {name[:6] for name, key, _, _ in probe.starts if key and key[0] == 1}
+        if slot_one == {"Pass-t", "Search"}:
+            break
+    assert slot_one == {"Pass-t", "Search"}, "no pass from and no search into slot 1 in four episodes"
+    for name, key, slot, staged in probe.starts:
+        if name.startswith(("Pass", "Search")) and slot is not None:
+            assert key == (slot, staged), name
+        else:
+            assert key is None or name.startswith("Search"), name  # a search that the twin refuses at once
+    assert probe.ends and all(expected == got for _, expected, got in probe.ends), probe.ends
+
+
+def _entry(ticks: int, count: int = 1, **parts) -> dict:
+    out = {"count": count, "success_rate": 1.0, "duration": {"histogram": {"ticks": [ticks], "counts": [count]}}}
+    return out | parts
+
+
+def _slot_calibration(tmp_path) -> str:
+    """Passes to TurtleBot 0: 3 ticks from slot 0 with one tool staged, 4 with two, 9 from slot 1 (any count);
+    to TurtleBot 1: 5 (no slot entries); searches into slot 1: 8 ticks, else the pooled 6."""
+    to_0 = _entry(3, 3, per_slot={"0": _entry(3, 2, per_staged={"1": _entry(3), "2": _entry(4)}), "1": _entry(9)})
+    passes = _entry(3, 4, per_action={"Pass-to-M0": to_0, "Pass-to-M1": _entry(5)})
+    searches = _entry(6, 3, per_action={f"Search-Tool{j}": _entry(6, per_slot={"1": _entry(8)}) for j in range(3)})
+    path = tmp_path / "slots.json"
+    path.write_text(json.dumps({"scenario": "warehouse-c", "macro_actions": {"Pass-to-M": passes,
+                                                                             "Search-Tool": searches}}))
+    return str(path)
+
+
+def test_a_macro_action_draws_its_slots_entry(tmp_path):
+    env = twin.make("warehouse-c", calibration=_slot_calibration(tmp_path))
+    d = env.domain
+    expected = {("Pass-to-M0", (0, 1)): 3, ("Pass-to-M0", (0, 2)): 4, ("Pass-to-M0", (1, 1)): 9,
+                ("Pass-to-M0", (1, 2)): 9, ("Pass-to-M1", (0, 1)): 5, ("Pass-to-M1", (0, 2)): 5,
+                ("Pass-to-M1", (1, 1)): 5, ("Pass-to-M1", (1, 2)): 5}
+    seen = {}
+    for seed in range(3):
+        decision = env.reset_decision(seed=seed)
+        policy = stocked_policy(d)
+        key = None
+        while not decision.done:
+            actions = policy.act(decision)
+            if decision.ready[d.fetch]:
+                name, key = d.action_names[d.fetch][actions[d.fetch]], d.staging_key(actions[d.fetch])
+            decision = env.step_decision(actions)
+            if decision.ready[d.fetch] and not decision.done and key is not None:
+                seen.setdefault((name, key), set()).add(decision.agent_duration[d.fetch])
+    passes = {k: v for k, v in seen.items() if k[0].startswith("Pass")}
+    assert {("Pass-to-M0", (0, 1)), ("Pass-to-M0", (0, 2)), ("Pass-to-M0", (1, 1))} <= set(passes)
+    assert passes == {k: {expected[k]} for k in passes}
+    searches = {key: ticks for (name, key), ticks in seen.items() if name.startswith("Search")}
+    assert searches[(0, 0)] == {6} and searches[(1, 1)] == {8}
+
+
+def test_nominal_episodes_are_the_kernels_with_the_slots_booked():
+    """The slots are bookkeeping only: nominal episodes step exactly as the compiled kernel, which has none."""
+    env, vec = twin.make("warehouse-c"), twin.make_vector("warehouse-c", num_envs=1)
+    for seed, make_policy in [(0, scripted_policy), (1, stocked_policy)]:
+        decision, batch = env.reset_decision(seed=seed), vec.reset(seeds=[seed])
+        policy = make_policy(env.domain)
+        booked = set()
+        while not decision.done:
+            actions = policy.act(decision)
+            decision, batch = env.step_decision(actions), vec.step_decision(np.array([actions]))
+            booked.update(env.domain.staged_slots)
+            np.testing.assert_array_equal(batch.state[0], decision.state)
+            for i, obs in enumerate(decision.obs):
+                np.testing.assert_array_equal(batch.obs[i][0], obs)
+            assert float(batch.reward[0]) == decision.reward
+        assert batch.done[0] and float(batch.episode_return[0]) == env.engine.episode_return
+    assert booked == {0, 1}
+
+
+@pytest.mark.parametrize("per_slot, problem", [
+    ([_entry(4)], "per_slot must map whole numbers"),
+    ({"one": _entry(4)}, "per_slot.one is not a whole number"),
+    ({"0": {"count": 1}}, "per_slot.0 needs count"),
+    ({"0": _entry(4, 2), "1": _entry(4, 2)}, "per_slot sum to 4, more than"),
+    ({"0": _entry(4, 2, per_staged={"1": _entry(4)})}, r"per_slot.0.per_staged sum to 1, not"),
+])
+def test_a_malformed_slot_entry_is_named(tmp_path, per_slot, problem):
+    own = _entry(4, 3, per_slot=per_slot)
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps({"scenario": "warehouse-c", "macro_actions": {
+        "Pass-to-M": _entry(4, 3, per_action={"Pass-to-M0": own})}}))
+    with pytest.raises(CalibrationError, match=f"macro_actions.Pass-to-M.per_action.Pass-to-M0.{problem}"):
+        twin.make("warehouse-c", calibration=str(path))
