@@ -570,6 +570,9 @@ class Manipulator(Controller):
         self._weld: int | None = None
         self.log: list[str] = []
         self.ik_steps = 0
+        # the gravity feed-forward the servo adds, refreshed at the IK's rate (the set point's ramp is no finer)
+        self._feed_forward: list[float] | None = None
+        self._feed_forward_age = 0
         # each phase kind's step, by the name the waypoints carry ("move" -> _phase_move), looked up once
         self._phase_steps = {name[len("_phase_"):]: getattr(self, name) for name in dir(self) if name.startswith("_phase_")}
 
@@ -580,6 +583,7 @@ class Manipulator(Controller):
         self.outcome = Status.SUCCEEDED
         self.q_des = self.arm.q().tolist()
         self.q_next = list(self.q_des)
+        self._feed_forward = None  # refreshed on the first tick, then on the ticks after each IK step
         self.ik.reset(self.q_des)
         pos, rot = self.arm.ee_pose()
         self.ref = (pos, _quat(rot))
@@ -637,15 +641,23 @@ class Manipulator(Controller):
         self.q_des = self.arm.q().tolist()
         self.q_next = list(self.q_des)
         self.grip_cmd = float(self.arm.data.ctrl[self.arm.gripper_actuators[0]])
+        self._feed_forward = None
 
     # -- servo -------------------------------------------------------------------------------
 
     def _servo(self, hold: bool = False) -> None:
-        """Ramp the set point toward the IK's latest output and add gravity feed-forward."""
+        """Ramp the set point toward the IK's latest output and add gravity feed-forward.
+
+        The feed-forward is worked out every ``ik_every`` calls, as often as the IK steps: between IK steps the
+        arm follows one straight ramp, along which g(q) changes by a fraction of the servos' error."""
         if not hold:
             left = self.ik_every - (self.ticks - 1) % self.ik_every  # ticks to the next IK step
             self.q_des = [a + (b - a) / left for a, b in zip(self.q_des, self.q_next)]
-        self.arm.command_and_grip(self.q_des, self.gravity.feed_forward(), self.grip_cmd)
+        if self._feed_forward is None or self._feed_forward_age >= self.ik_every:
+            self._feed_forward = self.gravity.feed_forward()
+            self._feed_forward_age = 0
+        self._feed_forward_age += 1
+        self.arm.command_and_grip(self.q_des, self._feed_forward, self.grip_cmd)
 
     # -- phases --------------------------------------------------------------------------------
 
