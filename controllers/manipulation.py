@@ -299,6 +299,7 @@ class ArmIK:
         k = self._n_config
         self._h_upper, self._h_lower = self._limit_h[:k], self._limit_h[k : 2 * k]
         self._target_rot = np.empty(9)
+        self._ee_before = np.zeros(12)  # the end effector's position and rotation before the last step
         self._solver_bounds: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._collision_G: np.ndarray | None = None  # the limits' and the collision limit's rows, built at first use
 
@@ -397,6 +398,16 @@ class ArmIK:
         """Whether the target is still the one set by the ``count``-th :meth:`set_target` call."""
         return count == self.targets_set and self.frame_task.transform_target_to_world is self._target
 
+    def settled(self, position: float, rotation: float) -> bool:
+        """Whether the last :meth:`step` moved the end effector by less than ``position`` (m) and ``rotation``
+        (rad): toward an unchanged target, the steps after it only turn the joints toward the home posture."""
+        before, now = self._ee_before, self._site_xpos
+        x, y, z = (now - before[:3]).tolist()
+        if x * x + y * y + z * z > position * position:
+            return False
+        # the angle between the two rotations from the trace of their product: (trace - 1) / 2 = cos(angle)
+        return (float(self._site_xmat.dot(before[3:])) - 1.0) / 2.0 >= math.cos(rotation)
+
     def set_target_quat(self, pos, quat: np.ndarray) -> None:
         """:meth:`set_target` with the rotation given as a quaternion: the same target as ``set_target(pos,
         _mat(quat))`` (the quaternion goes through its matrix, as there), into kept arrays."""
@@ -413,6 +424,7 @@ class ArmIK:
             collision = min(ee_z, target_z) < self.obstacle_top + self.collision_zone  # far above the table no pair is close
         v = self._solve(dt, collision)
         m, d = self.model, self._data
+        self._ee_before[:3], self._ee_before[3:] = self._site_xpos, self._site_xmat
         mujoco.mj_integratePos(m, d.qpos, v, dt)  # mink's Configuration.integrate_inplace, call for call
         mujoco.mj_kinematics(m, d)
         mujoco.mj_comPos(m, d)
@@ -542,6 +554,8 @@ class Manipulator(Controller):
     guard_patience = 0.5  # s a refusing release guard is asked again before the tool is put back
     ik_period = 0.16  # s between IK steps (a whole number of control ticks; set points ramp in between)
     pad_clearance = 0.002  # m each finger stands off a tool the weld holds (no squeeze, no pad contacts)
+    ik_settled_position = 0.0005  # m: settling on a segment's end pose, the IK stops after a step that moved the
+    ik_settled_rotation = 0.005  # rad: end effector by less than these
 
     def __init__(
         self,
@@ -704,13 +718,18 @@ class Manipulator(Controller):
         if self.ticks % self.ik_every == 0:  # an IK tick
             t = min(1.0, (seg["t"] + dt * self.ik_every) / seg["T"])
             # past the segment's end the reference is its end pose: set once (most IK ticks settle there)
-            if t < 1.0 or not self.ik.holds_target(seg.get("end_target", -1)):
+            settling = t == 1.0 and self.ik.holds_target(seg.get("end_target", -1))
+            if not settling:
                 s = 10 * t**3 - 15 * t**4 + 6 * t**5
                 self.ik.set_target_quat(self._reference(seg, s), seg["slerp"](s))
                 if t == 1.0:
                     seg["end_target"] = self.ik.targets_set
-            self.q_next = self.ik.step(dt * self.ik_every).tolist()
-            self.ik_steps += 1
+            # settling, the IK stops once a step hardly moved its end effector: the steps after it would only turn
+            # the joints toward the home posture (the posture task) while the hand stays (benchmarks/RESULTS.md,
+            # "Controllers' cost per tick, second pass")
+            if not (settling and self.ik.settled(self.ik_settled_position, self.ik_settled_rotation)):
+                self.q_next = self.ik.step(dt * self.ik_every).tolist()
+                self.ik_steps += 1
         if seg["t"] < seg["T"]:
             return None
         p_ee = self.arm.ee_position()

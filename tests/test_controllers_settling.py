@@ -1,12 +1,14 @@
 """The arm's cheaper settling (issue 4): the IK stops once its steps hardly move the hand, and the
 gravity feed-forward is worked out at the IK's rate; a reach still ends where it was sent."""
 
+import math
+
 import numpy as np
 import pytest
 
-from controllers.manipulation import Manipulator, Reach, top_down
+from controllers.manipulation import ArmIK, Manipulator, Reach, top_down
 from controllers.protocol import Status
-from twin import arena
+from twin import arena, robots
 
 
 @pytest.fixture(scope="module")
@@ -26,6 +28,34 @@ def _run(a, man, goal, budget=400):
     while man.status is Status.RUNNING:
         man.step()
         a.sim.advance()
+
+
+def test_settled_says_whether_the_last_step_moved_the_end_effector():
+    _, _, arm, _ = arena.robot_scene("fetch")
+    ik = ArmIK(arm, robots.get("fetch").mjcf_path)
+    ee, _ = ik.ee()
+    ik.set_target(ee + np.array([0.1, 0.05, -0.1]), top_down(0.4))
+    moves = []
+    for _ in range(30):
+        before_pos, before_rot = ik.ee()
+        ik.step(0.16)
+        pos, rot = ik.ee()
+        moved = float(np.linalg.norm(pos - before_pos))
+        turned = math.acos(min(1.0, (np.trace(before_rot.T @ rot) - 1.0) / 2.0))
+        moves.append(moved)
+        assert ik.settled(5e-4, 5e-3) == (moved <= 5e-4 and turned <= 5e-3 + 1e-9)
+    assert moves[0] > 0.01 and ik.settled(5e-4, 5e-3)  # the first step moved the hand; it settled within 30
+
+
+def test_a_reach_stops_the_ik_while_settling_and_still_arrives(arena_a):
+    a = arena_a
+    man = _manipulator(a)
+    base, _ = a.fetch.base_pose()
+    goal = Reach((base[0] + 0.7, base[1] + 0.2, 0.95), top_down(0.3), tolerance=0.006)
+    _run(a, man, goal)
+    assert man.status is Status.SUCCEEDED
+    assert np.linalg.norm(a.fetch.ee_position() - goal.position) < goal.tolerance
+    assert man.ik_steps < man.ticks // man.ik_every  # some IK ticks past the segment's end were not solved
 
 
 def test_the_servo_works_out_gravity_at_the_ik_rate(arena_a):
