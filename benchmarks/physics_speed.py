@@ -8,8 +8,9 @@ human takes the tool, which goes back to its stack).  One thread.  Reported per 
 
 * ``x real``: simulated seconds per wall second and per CPU second (target >= 100, issue 4);
 * ``physics``: the share of CPU time spent in ``mj_step`` (the raw physics of the same scene);
-* ``controllers``: IK, planning, tracking, macro-action logic (target <= 30 %); the scripted team's own
-  decisions are timed apart;
+* ``controllers``: IK, planning, tracking, macro-action logic (target <= 30 %), starting the macro-actions
+  included (a start plans the TurtleBot's path with OMPL, or sets up the Fetch's pick) — the share of the
+  starts is printed beside it; the scripted team's own decisions are timed apart;
 * the raw physics alone in x real time, and the controllers' cost per control tick.
 
 Shares and costs are CPU time (``time.process_time``): on a shared machine wall time also counts
@@ -57,6 +58,12 @@ class BusyTeam:
         self.next_type = 0
         self.delivered = 0
         self.policy_time = 0.0  # CPU s of the scripted team's own decisions (not controllers)
+        self.start_time = 0.0  # CPU s of the macro-actions' starts it asks for (controllers: planning, pick set-up)
+
+    def _start(self, agent: int, action: int) -> None:
+        t0 = time.process_time()
+        self.team.start(agent, action)
+        self.start_time += time.process_time() - t0
 
     def decide(self) -> None:
         t = self.team
@@ -74,23 +81,23 @@ class BusyTeam:
                 action = go_tr
             else:
                 action = go_tool
-            t.start(i, action)
+            self._start(i, action)
         f = t.fetch
         if t.status(f) is not Status.RUNNING:
             waiting = [i for i in range(t.n_bots) if t.go_tools[i].status is Status.RUNNING and t.go_tools[i].waiting]
             if t.staged and waiting:
-                t.start(f, 1 + waiting[0])
+                self._start(f, 1 + waiting[0])
             elif len(t.staged) < len(self.a.layout.staging_slots):
                 j = self.next_type
                 self.next_type = (self.next_type + 1) % t.n_types
-                t.start(f, 1 + t.n_bots + j)
+                self._start(f, 1 + t.n_bots + j)
             else:
-                t.start(f, 0)
+                self._start(f, 0)
 
     def tick(self) -> None:
-        t0 = time.process_time()
+        t0, started = time.process_time(), self.start_time
         self.decide()
-        self.policy_time += time.process_time() - t0
+        self.policy_time += time.process_time() - t0 - (self.start_time - started)
         self.team.tick()
 
 
@@ -116,7 +123,7 @@ def measure(scenario: str, seconds: float, mobile: str | None, arm: str | None, 
     for _ in range(10):  # warm-up
         busy.tick()
     physics = 0.0
-    busy.policy_time = 0.0
+    busy.policy_time = busy.start_time = 0.0
     t0 = time.perf_counter()
     c0 = time.process_time()
     for _ in range(ticks):
@@ -132,6 +139,7 @@ def measure(scenario: str, seconds: float, mobile: str | None, arm: str | None, 
         "physics_share": physics / cpu,
         "policy_share": busy.policy_time / cpu,
         "controller_share": (cpu - physics - busy.policy_time) / cpu,
+        "start_share": busy.start_time / cpu,
         "raw_x_real": simulated / physics,
         "controller_us_per_tick": (cpu - physics - busy.policy_time) / ticks * 1e6,
         "ik_steps": team.manip.ik_steps,
@@ -155,7 +163,7 @@ def timed_parts(scenario: str, seconds: float, mobile: str | None, arm: str | No
     spent: dict[str, float] = {}
     entries = {"IK": (ArmIK, "step"), "arm": (Manipulator, "_step"), "tracking": (DiffDriveTracker, "_step"),
                "planning": (Planner2D, "plan"), "basket wake": (WarehouseTeam, "_wake_carried_tools"),
-               "team tick": (WarehouseTeam, "tick")}
+               "team tick": (WarehouseTeam, "tick"), "team start": (WarehouseTeam, "start")}
     originals = {name: getattr(cls, fn) for name, (cls, fn) in entries.items()}
 
     def timer(name, f):
@@ -191,7 +199,7 @@ def timed_parts(scenario: str, seconds: float, mobile: str | None, arm: str | No
     finally:
         for name, (cls, fn) in entries.items():
             setattr(cls, fn, originals[name])
-    controllers = spent["team tick"] - physics
+    controllers = spent["team tick"] + spent.get("team start", 0.0) - physics  # the starts plan (outside the ticks)
     parts = {"IK": spent.get("IK", 0.0), "arm without the IK": spent.get("arm", 0.0) - spent.get("IK", 0.0),
              "tracking": spent.get("tracking", 0.0), "planning": spent.get("planning", 0.0),
              "basket wake": spent.get("basket wake", 0.0)}
@@ -230,7 +238,8 @@ def row(runs: list[dict]) -> str:
     flag = "" if med["x_real_cpu"] >= 100 and med["controller_share"] <= 0.3 else " (below target)"
     return (f"| {runs[0]['scenario']} | {med['x_real']:.0f}{best('x_real')} | {med['x_real_cpu']:.0f}{best('x_real_cpu')}{flag} | "
             f"{100 * med['physics_share']:.0f} % | {100 * med['controller_share']:.0f} % "
-            f"(+{100 * med['policy_share']:.0f} % scripted policy) | {med['raw_x_real']:.0f}{best('raw_x_real')} | "
+            f"(of it {100 * med['start_share']:.0f} % starting macro-actions; +{100 * med['policy_share']:.0f} % scripted policy) | "
+            f"{med['raw_x_real']:.0f}{best('raw_x_real')} | "
             f"{med['controller_us_per_tick']:.0f} | {med['passed']:.0f} | {med['delivered']:.0f} |")
 
 
