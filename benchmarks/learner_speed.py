@@ -154,11 +154,14 @@ class CpuSplit:
         self.undo.append((owner, attr, original))
 
     def watch_garbage_collection(self) -> None:
-        """Charge the cyclic garbage collector's passes to their own category (they interrupt any call)."""
+        """Charge the cyclic garbage collector's passes to their own category (they interrupt any call), except
+        inside checkpoint writes and loads, whose tens of thousands of tensors set off the passes they count in."""
         def on_collection(phase: str, info: dict) -> None:
             self._charge()
             if phase == "start":
-                self.stack.append(f"garbage collection (generation {info['generation']})")
+                inside = self.stack[-1] if self.stack else ""
+                self.stack.append(inside if inside.startswith(("checkpoint", "resume"))
+                                  else f"garbage collection (generation {info['generation']})")
                 self.calls[self.stack[-1]] += 1
             else:
                 self.stack.pop()
@@ -207,9 +210,9 @@ def _instrument(split: CpuSplit) -> None:
                lambda: "online forward" if torch.is_grad_enabled() else "target forward")
     split.wrap(mac_dec_q, "double_q_loss", "loss")
     split.wrap(value_based.ValueBasedLearner, "_optimize_each", "backward + optimizer")
-    split.wrap(checkpoint, "save", "checkpoint")
+    split.wrap(checkpoint, "save", "checkpoint: write")
     split.wrap(checkpoint, "load", "resume (checkpoint load)")
-    split.wrap(value_based.ValueBasedLearner, "state_dict", "checkpoint")
+    split.wrap(value_based.ValueBasedLearner, "state_dict", "checkpoint: state to tensors")
     split.wrap(value_based.ValueBasedLearner, "load_state_dict", "resume (checkpoint load)")
     if learners.runner.SummaryWriter is not None:
         split.wrap(learners.runner.SummaryWriter, "add_scalar", "logging (tensorboard)")
@@ -260,9 +263,10 @@ def main_split(args) -> None:
             continue
         print(f"| {name} | {split.calls.get(name, '')} | {seconds:.2f} | {seconds / r['episodes'] * 100:.2f} | "
               f"{seconds / stretch:.1%} |")
-    saves = split.calls.get("checkpoint", 0) // 2
+    saves = split.calls.get("checkpoint: write", 0)
     if saves:
-        print(f"\ncheckpoints: {saves} written, {split.seconds['checkpoint'] / saves:.2f} CPU s each "
+        seconds = sum(v for k, v in split.seconds.items() if k.startswith("checkpoint"))
+        print(f"\ncheckpoints: {saves} written, {seconds / saves:.2f} CPU s each "
               f"(a run writes one every checkpoint_every episodes and one at its end)")
 
 

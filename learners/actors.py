@@ -22,7 +22,7 @@ from typing import Callable, Protocol, Sequence
 
 import numpy as np
 
-from learners.exploration import epsilon_greedy_probs, epsilon_soft_probs, sample
+from learners.exploration import epsilon_greedy_probs, epsilon_greedy_sample, epsilon_soft_probs, sample
 from learners.networks import RecurrentNet, StackedStep
 from twin.core import Decision
 
@@ -55,8 +55,10 @@ def _choose(scores: np.ndarray, head: PolicyHead, mode: str, epsilon: float,
             allowed: np.ndarray | None, rng: np.random.Generator) -> np.ndarray:
     if mode == "greedy":
         return (scores if allowed is None else np.where(allowed, scores, -np.inf)).argmax(-1)
-    probs = head(scores.astype(np.float64), epsilon if mode == "explore" else 0.0, allowed)
-    return sample(probs, rng)
+    epsilon = epsilon if mode == "explore" else 0.0
+    if head is greedy_head:
+        return epsilon_greedy_sample(scores, epsilon, allowed, rng)
+    return sample(head(scores.astype(np.float64), epsilon, allowed), rng)
 
 
 def _busy_actions(decisions: Sequence[Decision]) -> np.ndarray:
@@ -77,6 +79,7 @@ class DecentralizedController:
         self.head = head
         widest = max(net.n_out for net in self.nets)
         self.valid = np.arange(widest)[None, :] < np.array([net.n_out for net in self.nets])[:, None]  # (G, widest)
+        self.all_valid = bool(self.valid.all())
 
     def initial_memory(self, slots: int) -> list[np.ndarray]:
         self.step = StackedStep(self.nets)
@@ -96,7 +99,7 @@ class DecentralizedController:
         scores, new_memory = self.step(x, memory[0][:, index])
         agent, row = np.nonzero(ready)                                      # agent-major, as drawn before
         memory[0][agent, index[row]] = new_memory[agent, row]
-        allowed = None if self.valid.all() else self.valid[agent]
+        allowed = None if self.all_valid else self.valid[agent]
         actions[row, agent] = _choose(scores[agent, row], self.head, mode, epsilon, allowed, rng)
         return actions
 

@@ -75,6 +75,33 @@ def epsilon_greedy_probs(q: np.ndarray, epsilon: float, allowed: np.ndarray | No
     return (1.0 - epsilon) * greedy + epsilon * uniform
 
 
+def epsilon_greedy_sample(q: np.ndarray, epsilon: float, allowed: np.ndarray | None,
+                          rng: np.random.Generator) -> np.ndarray:
+    """``sample(epsilon_greedy_probs(q, epsilon, allowed), rng)``, the same draws bit for bit, without the arrays.
+
+    Acting in one environment draws for one to three agents at every decision point, where the two functions'
+    dozen numpy calls on rows of a few actions cost ≈ 20 µs; here each row's probabilities and their running sum
+    are the same double-precision operations in the same order, done on Python floats.
+    """
+    rows, n = q.shape
+    if allowed is not None:
+        q = np.where(allowed, q, -np.inf)
+    greedy = q.argmax(-1).tolist()
+    allowed_rows = [[True] * n] * rows if allowed is None else allowed.tolist()
+    draws = rng.random(rows).tolist()
+    keep = 1.0 - epsilon
+    choices = []
+    for best, ok, draw in zip(greedy, allowed_rows, draws):
+        uniform = 1.0 / sum(ok)
+        total, cumulative = 0.0, []
+        for a in range(n):
+            total += keep * (1.0 if a == best else 0.0) + epsilon * (uniform if ok[a] else 0.0)
+            cumulative.append(total)
+        u = draw * total
+        choices.append(min(sum(c <= u for c in cumulative), n - 1))
+    return np.array(choices, dtype=np.int64)
+
+
 def sample(probs: np.ndarray, rng: np.random.Generator) -> np.ndarray:
     """One draw per row of a (rows, actions) probability array (inverse-CDF, one uniform per row)."""
     cumulative = np.cumsum(probs, axis=-1)

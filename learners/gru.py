@@ -203,17 +203,20 @@ def _packed_recur(gi: torch.Tensor, w_hh: torch.Tensor, b_hh: torch.Tensor, coun
     w_t = w_hh.transpose(1, 2).contiguous()
     bias = b_hh.unsqueeze(1)
     out = gi.new_empty(G, N, H)
-    # every step's views taken at once (per-step slicing would cost about as much as a step's arithmetic)
-    gi_rz, gi_n, h_out = gi[..., :2 * H].split(counts, 1), gi[..., 2 * H:].split(counts, 1), out.split(counts, 1)
+    # every step's views taken at once (per-step slicing would cost about as much as a step's arithmetic);
+    # ``split_with_sizes``, not ``Tensor.split``: the same views without the latter's Python-level dispatch
+    # (≈ 10 µs a call here, twice a step)
+    gi_rz, gi_n = gi[..., :2 * H].split_with_sizes(counts, 1), gi[..., 2 * H:].split_with_sizes(counts, 1)
+    h_out = out.split_with_sizes(counts, 1)
     gates = []
     h = gi.new_zeros(G, counts[0] if counts else 0, H)
     for t, rows in enumerate(counts):
         if h.shape[1] != rows:
             h = h[:, :rows]
         gh = torch.baddbmm(bias, h, w_t)
-        gh_rz, gh_n = gh.split((2 * H, H), -1)
+        gh_rz, gh_n = gh.split_with_sizes((2 * H, H), -1)
         rz = torch.add(gi_rz[t], gh_rz).sigmoid_()
-        r, z = rz.split(H, -1)
+        r, z = rz.split_with_sizes((H, H), -1)
         n = torch.addcmul(gi_n[t], r, gh_n).tanh_()
         h = torch.lerp(n, h, z, out=h_out[t])      # (1 - z) n + z h
         if keep_gates:

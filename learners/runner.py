@@ -23,6 +23,7 @@ from __future__ import annotations
 import contextlib
 import csv
 import dataclasses
+import gc
 import json
 import os
 import platform
@@ -244,6 +245,24 @@ def policy_of(learner) -> Controller:
     return getattr(learner, "policy", learner.controller)
 
 
+@contextlib.contextmanager
+def _cyclic_gc_paused():
+    """No cyclic garbage collection during a learner's update (reference counting still frees its temporaries).
+
+    An update allocates thousands of tensors (a recurrent pass keeps every step's gates for its backward), which
+    set off the collector's young passes over whatever is alive at the time — on Warehouse-A's Mac-Dec-Q half its
+    young passes, ≈ 0.1 CPU s per 100 episodes.  Nothing an update leaves behind waits long: the next allocations
+    after it start a pass.
+    """
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
+
+
 def _rng_states(rng: np.random.Generator) -> dict[str, Any]:
     return {"python": random.getstate(), "torch": torch.get_rng_state(), "numpy": rng.bit_generator.state}
 
@@ -404,7 +423,8 @@ def train(setup: TrainSetup, out_dir: Path | str, resume: bool = False, progress
             else:
                 seeds = [episode_seed(setup.seed, TRAIN_STREAM, done + k) for k in range(n)]
                 batch = run_episodes(train_slots, learner.controller, seeds, "explore", epsilon, rng)
-            stats = learner.update(batch, epsilon)
+            with _cyclic_gc_paused():
+                stats = learner.update(batch, epsilon)
             learner.after_episodes(done, done + n)
             state["episodes"] = done + n
             state["pending_returns"].extend(e.discounted_return for e in batch)
