@@ -24,7 +24,10 @@ def test_a_tool_passed_onto_a_tall_pile_is_in_the_basket():
     env = twin.make("warehouse-c", fidelity="physics", horizon=200)
     d = env.domain
     receiver = 1
-    decision = env.reset_decision(seed=0)
+    # how high eight tools pile is chaotic in the seed: after the supply stacks were settled without gaps and the
+    # tape measures stacked on their mesh copies (benchmarks/RESULTS.md, "sixth pass") seeds 0 and 2 pile 13.4 and
+    # 13.2 cm high, below the old window, so they test nothing; seeds 1 and 3 pile 23.1 and 20.1 cm
+    decision = env.reset_decision(seed=1)
     order = [0, 1, 2] * 3  # every tool, one type after another, to TurtleBot 1; TurtleBot 0 waits in the tool room
     heights, tool = [], None
     while not decision.done and len(heights) < 8:

@@ -2,7 +2,8 @@
 
 A tool's hull must be the bounding box of its shaped geoms and add no mass; the collision bits must let
 the shaped geoms touch the arm and other tools' shapes only, and the hull the world only (so tools nest
-in a basket as their shapes allow); a clamp lying on the table rests on its hull, 4 contact points at
+in a basket as their shapes allow; the tape measure's case touches the arm and the world, its copy as a mesh
+the other tools); a clamp lying on the table rests on its hull, 4 contact points at
 the table's height (its three shaped boxes made 12).
 """
 
@@ -57,7 +58,8 @@ def test_shapes_touch_the_arm_and_other_shapes_and_hulls_only_the_world():
     others = [g for g in range(m.ngeom) if g not in tool_geoms and (m.geom_contype[g] or m.geom_conaffinity[g])]
     world = {m.geom(n).id for n in ("floor", "table/top", "turtlebot_0/basket_floor", "turtlebot_0/basket_wall_px", "wall_west")}
     hulls = {g for g in tool_geoms if m.geom(g).name.endswith("/hull")}
-    shapes = tool_geoms - hulls  # the tape measure's single box is both
+    cases = {g for g in tool_geoms if m.geom(g).name.endswith("/case")}  # the tape measure's box: the arm's and the world's
+    shapes = tool_geoms - hulls - cases  # the tape measure's shape is its case as a mesh ("/stack")
     for tool in a.tools:
         own = set(tool.geoms)
         for g in own & tool_geoms:
@@ -66,8 +68,10 @@ def test_shapes_touch_the_arm_and_other_shapes_and_hulls_only_the_world():
             name = m.geom(g).name
             if g in hulls:
                 assert not touches & arm and world <= touches and not tools, name
-            elif tool.type_name == "tape measure":  # one box: its own hull and shape
-                assert arm | world <= touches and tools == shapes - own, name
+            elif g in cases:
+                assert arm | world <= touches and not tools, name
+            elif tool.type_name == "tape measure":
+                assert not touches and tools == shapes - own, name
             else:
                 assert touches == arm and tools == shapes - own, name
 

@@ -62,6 +62,7 @@ WALL_THICKNESS = 0.1
 WALL_HEIGHT = 1.0
 HUMAN_RADIUS = 0.2
 PARTITION_GAP = 0.35  # a partition ends this far from the waypoints, on the corridor side
+STACK_OVERLAP = 0.0002  # m, a stacked tool starts this deep in the one under it (resting depth ~1 mm)
 
 
 def scenes_dir() -> Path:
@@ -384,8 +385,13 @@ class Arena:
                 y += rng.uniform(-jitter, jitter)
             if yaw_jitter:
                 yaw += rng.uniform(-yaw_jitter, yaw_jitter)
-            z = lay.table_z + level.get(tool.type, 0.0) + 0.0005
-            level[tool.type] = level.get(tool.type, 0.0) + tool.height + 0.001
+            # each tool pressed STACK_OVERLAP into what is under it, so its contacts act from the first step:
+            # placed with 1 mm gaps, a stack fell as one column until its bottom tool landed, and each tool
+            # above then hit the one under it harder (the top one of four after 4 cm at 20 ms steps, 13 mm
+            # deep), tilting clamps (benchmarks/RESULTS.md, "sixth pass"); exactly touching, MuJoCo's box
+            # tests may or may not report the contact
+            z = lay.table_z + level.get(tool.type, 0.0) - STACK_OVERLAP
+            level[tool.type] = level.get(tool.type, 0.0) + tool.height - STACK_OVERLAP
             adr = m.jnt_qposadr[tool.joint]
             d.qpos[adr : adr + 7] = [x, y, z, *_quat_z(yaw)]
         for i, bot in enumerate(self.turtlebots):
