@@ -29,7 +29,7 @@ from torch import nn
 
 from learners.actor_critic import TransitionBatch
 from learners.base import adam, load_networks_state, networks_state
-from learners.buffers import Episode, Transitions, episode_from_state, episode_state, mac_certs, pad
+from learners.buffers import Episode, Transitions, episode_from_state, episodes_from_state, episodes_state, mac_certs, pad
 from learners.exploration import LinearSchedule
 from learners.networks import NetGroup
 from learners.targets import crossed, hard_update
@@ -74,14 +74,16 @@ class EpisodeReplay:
                 or (self.max_ticks and self.ticks > self.max_ticks)):
             self.ticks -= int(self.episodes.popleft().tick[-1])
 
-    def state_dict(self) -> list[dict]:
-        return [episode_state(e) for e in self.episodes]
+    def state_dict(self) -> dict:
+        return episodes_state(list(self.episodes))
 
-    def load_state_dict(self, state: list[dict]) -> None:
+    def load_state_dict(self, state: dict | list[dict]) -> None:
+        """From :meth:`state_dict`, or from a checkpoint written before it packed the episodes (one dict each)."""
         self.episodes.clear()
         self.ticks = 0
-        for s in state:
-            self.add(episode_from_state(s))
+        episodes = episodes_from_state(state) if isinstance(state, dict) else [episode_from_state(s) for s in state]
+        for episode in episodes:
+            self.add(episode)
 
 
 @dataclass(frozen=True)
@@ -197,7 +199,8 @@ def stacked_rows(rows: list[Rows]) -> StackedRows:
     lengths = np.array([len(r.columns) for r in rows], dtype=np.int64)
     real = np.arange(int(lengths.max(initial=0))) < lengths[:, None]
     columns = np.zeros((*real.shape, 7))
-    columns[real] = np.concatenate([r.columns for r in rows])
+    for b, r in enumerate(rows):
+        columns[b, :len(r.columns)] = r.columns
     c = torch.from_numpy(columns)
     batch = TransitionBatch(
         start=c[..., 0].long(), end=c[..., 1].long(), action=c[..., 2].long(),

@@ -71,3 +71,60 @@ def test_cyclic_gc_paused_restores_the_collector(enabled):
         assert gc.isenabled() == enabled
     finally:
         gc.enable() if was else gc.disable()
+
+
+def _played_episodes(count: int):
+    import twin
+    from learners.base import EnvSpec
+    from learners.mac_dec_q import MacDecQ
+    from learners.runner import run_episodes
+    from learners.value_based import QConfig
+
+    env = twin.make("warehouse-a")
+    learner = MacDecQ(EnvSpec.of(env), QConfig())
+    return run_episodes([env, twin.make("warehouse-a")], learner.controller, list(range(count)), "explore", 1.0,
+                        np.random.default_rng(0))
+
+
+def _same_episode(a, b) -> bool:
+    for name, value in a.__dict__.items():
+        if name == "squeezed":
+            continue
+        other = getattr(b, name)
+        pairs = zip(value, other) if name == "obs" else [(value, other)]
+        for x, y in pairs:
+            if isinstance(x, np.ndarray):
+                if not (x.dtype == y.dtype and x.shape == y.shape and np.array_equal(x, y)):
+                    return False
+            elif type(x) is not type(y) or x != y:
+                return False
+    return True
+
+
+def test_packed_replay_state_reads_back_every_episode_and_old_checkpoints_still_load():
+    from learners.buffers import episode_state
+    from learners.value_based import EpisodeReplay
+
+    replay = EpisodeReplay(0, 0)
+    for episode in _played_episodes(5):
+        replay.add(episode)
+    packed, old = EpisodeReplay(0, 0), EpisodeReplay(0, 0)
+    packed.load_state_dict(replay.state_dict())
+    old.load_state_dict([episode_state(e) for e in replay.episodes])
+    for loaded in (packed, old):
+        assert len(loaded) == len(replay) and loaded.ticks == replay.ticks
+        assert all(_same_episode(a, b) for a, b in zip(replay.episodes, loaded.episodes))
+    empty = EpisodeReplay(0, 0)
+    empty.load_state_dict(EpisodeReplay(0, 0).state_dict())
+    assert len(empty) == 0
+
+
+def test_pad_places_each_row_and_pads_the_rest():
+    from learners.buffers import pad
+
+    rows = [np.arange(6, dtype=np.float32).reshape(3, 2), np.zeros((0, 2), np.float32), np.ones((1, 2), np.float32)]
+    out = pad(rows, value=-1.0).numpy()
+    assert out.shape == (3, 3, 2)
+    assert np.array_equal(out[0], rows[0]) and (out[1] == -1).all()
+    assert np.array_equal(out[2, 0], [1, 1]) and (out[2, 1:] == -1).all()
+    assert pad([np.zeros(0)]).shape == (1, 0)
