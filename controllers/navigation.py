@@ -226,11 +226,18 @@ class Navigator(Controller):
         self.path: list[tuple[float, float]] | None = None
 
     def _start(self, goal) -> Status | None:
+        """``goal``: (x, y[, tolerance[, keep_out]]); ``keep_out`` discs (x, y, radius) are avoided as the
+        other robots are, unless no path exists around them."""
         gx, gy = float(goal[0]), float(goal[1])
         tol = float(goal[2]) if len(goal) > 2 else 0.05
+        keep_out = list(goal[3]) if len(goal) > 3 else []
         x, y, _ = self.base.pose()
         others = list(self.others())
-        self.path = self.planner.plan((x, y), (gx, gy), others, seed=self.seed + self.planner.plans)
+        self.path = None
+        if keep_out:
+            self.path = self.planner.plan((x, y), (gx, gy), others + keep_out, seed=self.seed + self.planner.plans)
+        if self.path is None:
+            self.path = self.planner.plan((x, y), (gx, gy), others, seed=self.seed + self.planner.plans)
         if self.path is None and not self.planner.valid(x, y, others):
             # pushed where the map says obstacle (e.g. under the table's edge): back out to the nearest free point
             free = self.planner.escape((x, y), others)

@@ -104,7 +104,8 @@ class GoTool(Controller):
         self.kept = False
 
     def _start(self, goal) -> Status | None:
-        spot, self.wait_ticks = goal
+        """``goal``: (spot, ticks to wait there, keep-out discs (x, y, radius) the drive there avoids)."""
+        spot, self.wait_ticks, keep_out = goal
         self.spot = spot
         self.waiting = False
         self.kept = False
@@ -114,7 +115,7 @@ class GoTool(Controller):
             self.waiting = True
             self.bot.stop()
             return None
-        self.nav.start((spot[0], spot[1], 0.04), max(1, self.budget - self.wait_ticks))
+        self.nav.start((spot[0], spot[1], 0.04, keep_out), max(1, self.budget - self.wait_ticks))
         if self.nav.status is not Status.RUNNING:
             return self.fail(self.nav.reason)
         return None
@@ -326,7 +327,10 @@ class WarehouseTeam:
         dist = math.dist((x, y), spot)
         wait = self.go_tool_wait * self.tick_control
         budget = self._seconds(10.0 + self.budget_factor * dist / bot.params.max_speed) + wait
-        return self.go_tools[i], (spot, wait), budget
+        # the way to the table keeps clear of the other hand-over spots: planned around a TurtleBot that is
+        # not there yet, it would push that robot off its spot when it arrives (warehouse-single seed 5)
+        keep_out = [(*lay.table_spots[j], b.params.radius) for j, b in enumerate(self.bots) if j != i]
+        return self.go_tools[i], (spot, wait, keep_out), budget
 
     def berth(self, i: int, point: tuple[float, float]) -> tuple[float, float]:
         """Where TurtleBot i stops for a waypoint: the waypoint, or the nearest free point beside it.

@@ -274,3 +274,50 @@ def test_a_robot_pushed_under_the_table_edge_backs_out_and_navigates(arena_a):
     run(a, nav)
     assert nav.status is Status.SUCCEEDED, nav.reason
     assert math.dist(bot.pose()[:2], lay.wait_spot) < 0.1
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_a_turtlebot_driving_to_the_table_keeps_clear_of_the_other_hand_over_spot(seed):
+    """warehouse-single's hand-over spots lie 0.48 m apart, and both TurtleBots set off for them at once: the
+    one that arrives second used to plan around the other's spot while it was still empty, push the robot
+    waiting there off it and block both spots (6 of these 8 planner seeds pushed it 10-30 cm)."""
+    a = arena.build("warehouse-single")
+    lay, bots = a.layout, a.turtlebots
+    bots[0].set_pose(3.0, 1.5, math.pi)
+    bots[1].set_pose(3.0, 2.5, math.pi)
+    a.sim.forward()
+    team = a.team(seed=seed)
+    go_tool = team.n_humans + 1
+    team.start(0, go_tool)
+    team.start(1, go_tool)  # nearer its spot: it arrives first
+    pushed = 0.0
+    while not team.go_tools[0].waiting and team.status(0) is Status.RUNNING:
+        team.tick()
+        if team.go_tools[1].waiting:
+            pushed = max(pushed, math.dist(bots[1].pose()[:2], lay.table_spots[1]))
+    assert team.go_tools[0].waiting, team.reason(0)
+    assert math.dist(bots[0].pose()[:2], lay.table_spots[0]) < 0.05
+    assert pushed < 0.03
+
+
+def test_navigation_keeps_out_of_given_discs_unless_that_leaves_no_way(arena_a):
+    a = arena_a
+    a.reset()
+    lay, bot = a.layout, a.turtlebots[0]
+    start, goal = lay.wait_spot, lay.workshops[0]
+    bot.set_pose(*start, 0.0)
+    a.sim.forward()
+    nav = Navigator(a.sim, bot, lay.map, seed=1)
+    nav.start((*goal, 0.05), 2000)
+    middle = nav.path[len(nav.path) // 2] if len(nav.path) > 2 else tuple(np.mean(nav.path, axis=0))
+    disc = (*middle, 0.2)
+    nav.cancel()
+    nav.start((*goal, 0.05, [disc]), 2000)
+    need = bot.params.radius + nav.planner.margin + disc[2]
+    for (x0, y0), (x1, y1) in zip(nav.path, nav.path[1:]):
+        for t in np.linspace(0.0, 1.0, 50):
+            assert math.dist((x0 + t * (x1 - x0), y0 + t * (y1 - y0)), middle) >= need - 0.03
+    nav.cancel()
+    nav.start((*goal, 0.05, [(*goal, 0.3)]), 2000)  # the goal itself kept out: planned as if no disc were given
+    assert nav.status is Status.RUNNING and nav.path[-1] == pytest.approx(goal)
+    nav.cancel()
