@@ -67,6 +67,11 @@ def closest_yaw(options: list[float], current: float) -> float:
     return min(options, key=lambda a: abs(wrap(a - current)))
 
 
+def _point(p) -> str:
+    """A position for a message: (1.008, 3.063, 0.948), not numpy's (np.float64(1.008), ...)."""
+    return "(" + ", ".join(f"{float(v):.3f}" for v in p) + ")"
+
+
 def _norm(v: np.ndarray) -> float:
     """The length of a vector: np.linalg.norm's own sum (sqrt of v . v), without its per-call dispatch."""
     return math.sqrt(v.dot(v))
@@ -710,7 +715,7 @@ class Manipulator(Controller):
     def _phase_move(self, pos, rot, tol, what, speed_scale: float = 1.0):
         if self.segment is None:
             if not self._reachable(pos):
-                return self._abort(f"{what}: target {tuple(np.round(pos, 3))} is out of the arm's reach")
+                return self._abort(f"{what}: target {_point(pos)} is out of the arm's reach")
             self._begin_segment(pos, rot, speed_scale)
         seg = self.segment
         dt = self.sim.control_dt
@@ -748,10 +753,10 @@ class Manipulator(Controller):
             self.segment = None
             self.ref = (p_ee, _quat(r_ee))
             if np.linalg.norm(p_ik - seg["p1"]) > tol:
-                return self._abort(f"{what}: the IK cannot reach {tuple(np.round(seg['p1'], 3))} "
+                return self._abort(f"{what}: the IK cannot reach {_point(seg['p1'])} "
                                    f"(IK error {np.linalg.norm(p_ik - seg['p1']) * 1000:.0f} mm)")
             if err > 3 * tol:
-                return self._abort(f"{what}: the arm did not get to {tuple(np.round(seg['p1'], 3))} "
+                return self._abort(f"{what}: the arm did not get to {_point(seg['p1'])} "
                                    f"(error {err * 1000:.0f} mm)")
             return True  # close enough after settling
         return None
