@@ -1,12 +1,14 @@
 """Macro-action calibration on the physics twin, and the abstract warehouse sampling from it (issue 5)."""
 
 import json
+import warnings
+from pathlib import Path
 
 import pytest
 from pettingzoo.test import parallel_api_test
 
 import twin
-from twin.calibration import Calibration, CalibrationError, calibrate
+from twin.calibration import Calibration, CalibrationError, StaleCalibrationWarning, calibrate
 from twin.cli import main
 from twin.domains.warehouse import scripted_policy
 
@@ -143,3 +145,23 @@ def test_the_vector_kernel_refuses_a_calibrated_warehouse(calibration_file):
 
     with pytest.raises(OptionError, match="nominal durations only"):
         twin.make_vector("warehouse-a", num_envs=2, calibration=str(calibration_file))
+
+
+def test_a_calibration_of_a_changed_twin_is_warned_of(calibration_file, tmp_path):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        twin.make("warehouse-a", calibration=str(calibration_file))  # measured on today's twin: no warning
+    raw = json.loads(calibration_file.read_text())
+    assert raw["options"] == {"horizon": 40}
+    stale = tmp_path / "stale.json"
+    stale.write_text(json.dumps({**raw, "version": "physics-1.1+00000000"}))
+    with pytest.warns(StaleCalibrationWarning, match=r"stale.json was measured on the twin version physics-1.1\+00000000.*"
+                                                     r"re-run `twin calibrate warehouse-a`"):
+        twin.make("warehouse-a", calibration=str(stale))
+
+
+@pytest.mark.parametrize("scenario", ["warehouse-a", "warehouse-c"])
+def test_the_shipped_calibrations_measured_todays_twin(scenario):
+    """benchmarks/data's files are what RESULTS trains on: a scene edit must come with new files."""
+    cal = Calibration.load(Path(__file__).parents[1] / "benchmarks" / "data" / f"{scenario}-calibration.json")
+    assert cal.version == twin.make(scenario, fidelity="physics").version == cal.twin_version_now()

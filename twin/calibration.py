@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import random
 import re
 import statistics
@@ -61,6 +62,10 @@ def family(action_name: str) -> str:
 
 class CalibrationError(ValueError):
     """A calibration file that cannot be used."""
+
+
+class StaleCalibrationWarning(UserWarning):
+    """A calibration file measured on a twin whose scenes or scenario have changed since."""
 
 
 @dataclass
@@ -133,14 +138,31 @@ class Calibration:
         entry = self.entry(name, slot, staged)
         return float(entry["success_rate"]) if entry else 1.0
 
+    def twin_version_now(self) -> str | None:
+        """The version the twin this file measured has today (its scenario, with the options it was measured
+        with); ``None`` for a file that records no version or names no scenario with a twin."""
+        from twin import registry
+
+        if not self.version or self.scenario not in registry.entries():
+            return None
+        item = registry.entry(self.scenario)
+        if "physics" not in item.fidelities:
+            return None
+        resolved = registry.resolve_options(item, dict(self.meta.get("options", {})), "physics")
+        resolved.pop("horizon", None)
+        return item.version_for("physics", resolved)
+
     def to_json(self) -> dict:
         return {"scenario": self.scenario, "version": self.version, **self.meta,
                 "turtlebot_speed": self.speed, "macro_actions": self.macro_actions}
 
     def write(self, path: str | Path) -> Path:
+        """Write atomically: an interrupted write leaves the old file, never half a new one."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps(self.to_json(), indent=2) + "\n")
+        tmp = path.with_name(path.name + ".tmp")
+        tmp.write_text(json.dumps(self.to_json(), indent=2) + "\n")
+        os.replace(tmp, path)
         return path
 
     @classmethod
@@ -273,7 +295,7 @@ def calibrate(scenario_id: str, trials: int, seed: int = 0, policy: str = "scrip
                     travel[0] += distance[i]
                     travel[1] += decision.agent_duration[i]
     speed = round(travel[0] / travel[1], 4) if travel[1] else None
-    meta = {"fidelity": "physics", "policy": policy, "trials": trials, "seed": seed,
+    meta = {"fidelity": "physics", "options": options, "policy": policy, "trials": trials, "seed": seed,
             "tick_seconds": domain.team.tick_control * domain.arena.sim.control_dt}
     families = {k: v.to_json() for k, v in sorted(stats.items())}
     for key, entry in sorted(fetch_stats.items()):

@@ -109,10 +109,11 @@ from __future__ import annotations
 
 import copy
 import math
+import warnings
 
 import numpy as np
 
-from twin.calibration import Calibration
+from twin.calibration import Calibration, StaleCalibrationWarning
 from twin.core import FAILED, RUNNING, SUCCEEDED, TIMED_OUT, Domain
 from twin.scenario import Fields, Scenario, ScenarioFileError
 
@@ -544,8 +545,20 @@ def parameters(scenario: Scenario) -> dict:
 
 
 def build(scenario: Scenario, options: dict) -> Warehouse:
-    calibration = options.get("calibration")
-    return Warehouse(**parameters(scenario), calibration=Calibration.load(calibration) if calibration else None)
+    path = options.get("calibration")
+    calibration = Calibration.load(path) if path else None
+    if calibration is not None:
+        _warn_if_stale(calibration, path)
+    return Warehouse(**parameters(scenario), calibration=calibration)
+
+
+def _warn_if_stale(calibration: Calibration, path: str) -> None:
+    """Training on durations of a twin that has since changed is allowed, but not silently."""
+    now = calibration.twin_version_now()
+    if now is not None and now != calibration.version:
+        warnings.warn(f"{path} was measured on the twin version {calibration.version}; {calibration.scenario}'s "
+                      f"twin is now {now}: re-run `twin calibrate {calibration.scenario}` for durations of "
+                      f"today's twin", StaleCalibrationWarning, stacklevel=4)
 
 
 # -- the scripted baseline ----------------------------------------------------------
