@@ -226,18 +226,11 @@ class Navigator(Controller):
         self.path: list[tuple[float, float]] | None = None
 
     def _start(self, goal) -> Status | None:
-        """``goal``: (x, y[, tolerance[, keep_out]]); ``keep_out`` discs (x, y, radius) are avoided as the
-        other robots are, unless no path exists around them."""
         gx, gy = float(goal[0]), float(goal[1])
         tol = float(goal[2]) if len(goal) > 2 else 0.05
-        keep_out = list(goal[3]) if len(goal) > 3 else []
         x, y, _ = self.base.pose()
         others = list(self.others())
-        self.path = None
-        if keep_out:
-            self.path = self.planner.plan((x, y), (gx, gy), others + keep_out, seed=self.seed + self.planner.plans)
-        if self.path is None:
-            self.path = self.planner.plan((x, y), (gx, gy), others, seed=self.seed + self.planner.plans)
+        self.path = self.planner.plan((x, y), (gx, gy), others, seed=self.seed + self.planner.plans)
         if self.path is None and not self.planner.valid(x, y, others):
             # pushed where the map says obstacle (e.g. under the table's edge): back out to the nearest free point
             free = self.planner.escape((x, y), others)
@@ -246,8 +239,35 @@ class Navigator(Controller):
         if self.path is None:
             self.base.stop()
             return self.fail(self.planner.last_reason)
+        self._goal_xy, self._tolerance = (gx, gy), tol
+        self._replanned_for: list[tuple[float, float]] = []
         self.tracker.start(PathGoal(tuple(self.path), tolerance=tol), self.budget)
         return None
+
+    def replan_around(self, stops: Sequence[tuple[float, float, float]]) -> bool:
+        """Plan again from here when one of ``stops`` (x, y, radius: where other robots stand or are about to
+        stop) lies on the rest of the path, once per place; the old path stays when no new one is found.
+        Whether it did.
+
+        A path is planned around where the other robots were when it started: one that has since stopped
+        on it (at a hand-over spot) would be pushed away."""
+        if self.status is not Status.RUNNING:
+            return False
+        x, y, _ = self.base.pose()
+        rest = [(x, y), *self.path[self.tracker.k:]]
+        need = self.planner.radius + self.planner.margin
+        for ox, oy, orad in stops:
+            if any(math.dist((ox, oy), seen) < 0.02 for seen in self._replanned_for):
+                continue
+            if _distance_to_polyline((ox, oy), rest) < need + orad:
+                self._replanned_for.append((ox, oy))
+                path = self.planner.plan((x, y), self._goal_xy, [*self.others(), *stops], seed=self.seed + self.planner.plans)
+                if path is None:
+                    return False
+                self.path = path
+                self.tracker.start(PathGoal(tuple(path), tolerance=self._tolerance), max(1, self.budget - self.ticks))
+                return True
+        return False
 
     def _step(self) -> Status:
         status = self.tracker.step()
@@ -262,3 +282,13 @@ class Navigator(Controller):
 
     def _hold(self) -> None:
         self.base.stop()
+
+
+def _distance_to_polyline(p: tuple[float, float], points: list[tuple[float, float]]) -> float:
+    best = math.dist(p, points[0])
+    for (ax, ay), (bx, by) in zip(points, points[1:]):
+        sx, sy = bx - ax, by - ay
+        seg2 = sx * sx + sy * sy
+        t = 0.0 if seg2 < 1e-12 else min(1.0, max(0.0, ((p[0] - ax) * sx + (p[1] - ay) * sy) / seg2))
+        best = min(best, math.dist(p, (ax + t * sx, ay + t * sy)))
+    return best

@@ -58,6 +58,7 @@ PASS_SPEED = 1.6  # the arm's Cartesian speeds in a pass, relative to the manipu
 # -- macro-action controllers -------------------------------------------------------------------
 
 import math  # noqa: E402
+from collections.abc import Callable  # noqa: E402
 
 import numpy as np  # noqa: E402
 
@@ -97,15 +98,15 @@ class GoTool(Controller):
     TurtleBot stays while the gripper leaves its basket.
     """
 
-    def __init__(self, sim: Sim, nav: Navigator, bot: MobileBase) -> None:
+    def __init__(self, sim: Sim, nav: Navigator, bot: MobileBase,
+                 stops: Callable[[], list[tuple[float, float, float]]]) -> None:
         super().__init__(sim)
-        self.nav, self.bot = nav, bot
+        self.nav, self.bot, self.stops = nav, bot, stops
         self.waiting = False
         self.kept = False
 
     def _start(self, goal) -> Status | None:
-        """``goal``: (spot, ticks to wait there, keep-out discs (x, y, radius) the drive there avoids)."""
-        spot, self.wait_ticks, keep_out = goal
+        spot, self.wait_ticks = goal
         self.spot = spot
         self.waiting = False
         self.kept = False
@@ -115,13 +116,16 @@ class GoTool(Controller):
             self.waiting = True
             self.bot.stop()
             return None
-        self.nav.start((spot[0], spot[1], 0.04, keep_out), max(1, self.budget - self.wait_ticks))
+        self.nav.start((spot[0], spot[1], 0.04), max(1, self.budget - self.wait_ticks))
         if self.nav.status is not Status.RUNNING:
             return self.fail(self.nav.reason)
         return None
 
     def _step(self) -> Status:
         if not self.waiting:
+            # a TurtleBot that has since come to stop on the way (at its hand-over spot: warehouse-single's lie
+            # 0.48 m apart) is driven around, not pushed off it
+            self.nav.replan_around(self.stops())
             status = self.nav.step()
             if status is Status.SUCCEEDED:
                 self.waiting = True
@@ -205,7 +209,7 @@ class WarehouseTeam:
             nav = Navigator(sim, bot, layout.map, others=lambda o=others: [(*b.pose()[:2], b.params.radius) for b in o],
                             seed=seed * 1000 + i * 100)
             self.navs.append(nav)
-        self.go_tools = [GoTool(sim, nav, bot) for nav, bot in zip(self.navs, bots)]
+        self.go_tools = [GoTool(sim, nav, bot, lambda i=i: self.stops(i)) for i, (nav, bot) in enumerate(zip(self.navs, bots))]
         self.controllers: list[Controller | None] = [None] * (m + 1)
         self.actions = [-1] * (m + 1)
         self.staged: list[tuple[ToolInfo, int]] = []  # (tool, slot), first staged first
@@ -261,6 +265,18 @@ class WarehouseTeam:
         if self.controllers[i] is not go or not go.waiting:
             return False
         return (go.status is Status.RUNNING and go.waited >= 1) or go.status is Status.TIMED_OUT
+
+    def stops(self, i: int, near: float = 0.6) -> list[tuple[float, float, float]]:
+        """Where the other TurtleBots stand or are about to stop: the goals of those within ``near`` of
+        theirs, as discs (x, y, radius)."""
+        out = []
+        for j, bot in enumerate(self.bots):
+            goal = self.goals[j]
+            if j != i and goal is not None:
+                x, y, _ = bot.pose()
+                if math.dist((x, y), goal) < near:
+                    out.append((goal[0], goal[1], bot.params.radius))
+        return out
 
     def at_spot(self, i: int, tol: float = 0.12) -> bool:
         x, y, _ = self.bots[i].pose()
@@ -327,10 +343,7 @@ class WarehouseTeam:
         dist = math.dist((x, y), spot)
         wait = self.go_tool_wait * self.tick_control
         budget = self._seconds(10.0 + self.budget_factor * dist / bot.params.max_speed) + wait
-        # the way to the table keeps clear of the other hand-over spots: planned around a TurtleBot that is
-        # not there yet, it would push that robot off its spot when it arrives (warehouse-single seed 5)
-        keep_out = [(*lay.table_spots[j], b.params.radius) for j, b in enumerate(self.bots) if j != i]
-        return self.go_tools[i], (spot, wait, keep_out), budget
+        return self.go_tools[i], (spot, wait), budget
 
     def berth(self, i: int, point: tuple[float, float]) -> tuple[float, float]:
         """Where TurtleBot i stops for a waypoint: the waypoint, or the nearest free point beside it.

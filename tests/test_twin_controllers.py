@@ -300,24 +300,25 @@ def test_a_turtlebot_driving_to_the_table_keeps_clear_of_the_other_hand_over_spo
     assert pushed < 0.03
 
 
-def test_navigation_keeps_out_of_given_discs_unless_that_leaves_no_way(arena_a):
+
+def test_navigation_plans_around_a_robot_that_stopped_on_its_path(arena_a):
     a = arena_a
     a.reset()
     lay, bot = a.layout, a.turtlebots[0]
-    start, goal = lay.wait_spot, lay.workshops[0]
-    bot.set_pose(*start, 0.0)
+    bot.set_pose(*lay.wait_spot, 0.0)
     a.sim.forward()
     nav = Navigator(a.sim, bot, lay.map, seed=1)
-    nav.start((*goal, 0.05), 2000)
-    middle = nav.path[len(nav.path) // 2] if len(nav.path) > 2 else tuple(np.mean(nav.path, axis=0))
-    disc = (*middle, 0.2)
-    nav.cancel()
-    nav.start((*goal, 0.05, [disc]), 2000)
-    need = bot.params.radius + nav.planner.margin + disc[2]
-    for (x0, y0), (x1, y1) in zip(nav.path, nav.path[1:]):
+    nav.start((*lay.workshops[0], 0.05), 2000)
+    (x0, y0), (x1, y1) = nav.path[-2:]
+    blocker = (x0 + 0.6 * (x1 - x0), y0 + 0.6 * (y1 - y0), 0.18)  # on the last segment
+    aside = (blocker[0], blocker[1] + 2.0, 0.18)
+    assert not nav.replan_around([aside])
+    old = list(nav.path)
+    assert nav.replan_around([blocker])
+    assert nav.path != old and nav.status is Status.RUNNING
+    need = bot.params.radius + nav.planner.margin + blocker[2]
+    for (ax, ay), (bx, by) in zip(nav.path, nav.path[1:]):
         for t in np.linspace(0.0, 1.0, 50):
-            assert math.dist((x0 + t * (x1 - x0), y0 + t * (y1 - y0)), middle) >= need - 0.03
-    nav.cancel()
-    nav.start((*goal, 0.05, [(*goal, 0.3)]), 2000)  # the goal itself kept out: planned as if no disc were given
-    assert nav.status is Status.RUNNING and nav.path[-1] == pytest.approx(goal)
+            assert math.dist((ax + t * (bx - ax), ay + t * (by - ay)), blocker[:2]) >= need - 0.03
+    assert not nav.replan_around([blocker])  # once per place a robot stands
     nav.cancel()
