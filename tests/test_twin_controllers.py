@@ -300,7 +300,6 @@ def test_a_turtlebot_driving_to_the_table_keeps_clear_of_the_other_hand_over_spo
     assert pushed < 0.03
 
 
-
 def test_navigation_plans_around_a_robot_that_stopped_on_its_path(arena_a):
     a = arena_a
     a.reset()
