@@ -10,7 +10,8 @@ train --out``; ``--resume`` first continues its training up to the budget);
 otherwise the learner trains there on the abstract scenario
 (its preset, then ``--episodes``/``--set``; ``-o`` scenario options, e.g.
 ``calibration=PATH``).  SIGTERM or Ctrl-C during training stops it at a
-checkpoint (as ``twin train`` does) and the row evaluates that policy.  The
+checkpoint (as ``twin train`` does), the row evaluates that policy, and the
+runs after it are not started (the same command with ``--resume`` goes on).  The
 greedy policy then plays the same M seeds on the scenario it was trained on and on the twin (``fidelity="physics"``, the
 options the twin takes).  The table holds the return (mean ± s.e. over the
 episodes; the warehouse's gamma is 1, so it is also the discounted return),
@@ -67,12 +68,13 @@ class Fidelity:
         return f"{self.mean:.1f} ± {se:.1f}"
 
 
-def trained_run(scenario: str, learner: str, run_dir: Path, args: argparse.Namespace) -> Path:
-    """The run's checkpoint: reused if the directory holds one (continued first with --resume), else trained there now."""
+def trained_run(scenario: str, learner: str, run_dir: Path, args: argparse.Namespace) -> tuple[Path, bool]:
+    """The run's checkpoint (reused if the directory holds one, continued first with --resume, else trained there
+    now) and whether a stop request cut its training short."""
     ckpt = run_dir / "checkpoint.pt"
     if ckpt.exists() and not args.resume:
         print(f"{scenario} {learner}: reusing {ckpt}", flush=True)
-        return ckpt
+        return ckpt, False
     overrides = dict(args.settings)
     if args.episodes is not None:
         overrides["episodes"] = args.episodes
@@ -91,7 +93,7 @@ def trained_run(scenario: str, learner: str, run_dir: Path, args: argparse.Names
         episode, discounted, _ = result.evaluations[-1]
         print(f"{scenario} {learner}: last training evaluation {discounted:.1f} after {episode} episodes, "
               f"{result.wall_time:.0f} s", flush=True)
-    return ckpt
+    return ckpt, not result.finished
 
 
 def transfer_row(scenario: str, learner: str, ckpt: Path, args: argparse.Namespace) -> str:
@@ -141,15 +143,21 @@ def main() -> None:
     lines = [f"greedy policies, {args.eval_episodes} episodes per fidelity (same seeds), mean ± s.e. of the return",
              "", HEADER, "|" + "---|" * HEADER.count(" | ") + "---|"]
     print("\n".join(lines), flush=True)
-    for scenario in args.scenarios:
-        for learner in args.learners:
-            run_dir = args.out / scenario / (f"{learner}-{args.tag}" if args.tag else learner)
-            row = transfer_row(scenario, learner, trained_run(scenario, learner, run_dir, args), args)
-            print(row, flush=True)
-            lines.append(row)
-            if args.table:
-                args.table.parent.mkdir(parents=True, exist_ok=True)
-                args.table.write_text("\n".join(lines) + "\n")
+    runs = [(scenario, learner) for scenario in args.scenarios for learner in args.learners]
+    for k, (scenario, learner) in enumerate(runs):
+        run_dir = args.out / scenario / (f"{learner}-{args.tag}" if args.tag else learner)
+        ckpt, stopped = trained_run(scenario, learner, run_dir, args)
+        row = transfer_row(scenario, learner, ckpt, args)
+        print(row, flush=True)
+        lines.append(row)
+        if args.table:
+            args.table.parent.mkdir(parents=True, exist_ok=True)
+            args.table.write_text("\n".join(lines) + "\n")
+        if stopped:
+            if runs[k + 1:]:
+                print(f"stopped: {len(runs) - k - 1} run(s) not started ({', '.join(' '.join(r) for r in runs[k + 1:])})",
+                      flush=True)
+            break
     print(f"\nLoad average at the end: {os.getloadavg()[0]:.2f} (2 cores).")
 
 
