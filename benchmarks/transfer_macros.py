@@ -11,7 +11,8 @@ scripted team, but for the macro-actions this policy actually chooses, so a
 gap can be traced to the macro-actions whose timing or outcome changed.
 
 ``--passes`` also follows every Pass-to-M on the twin (:class:`PassProbe`):
-whether the abstract precondition held (TurtleBot i waiting at its table spot
+its durations by staging key (slot, tools staged, tools in the receiving
+basket) beside the calibration the policy trained on, whether the abstract precondition held (TurtleBot i waiting at its table spot
 on the pass's first and last tick, read from the twin's books as the abstract
 domain reads its own), the twin's outcome, and for the failures where the
 TurtleBot stood (distance of its basket from the hand-over spot, speed) and
@@ -36,7 +37,7 @@ from tqdm import tqdm
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from learners.runner import episode_seed, load_policy  # noqa: E402
-from twin.calibration import MacroStats, family  # noqa: E402
+from twin.calibration import Calibration, MacroStats, family  # noqa: E402
 from twin.core import RUNNING, SUCCEEDED  # noqa: E402
 from controllers.protocol import Status  # noqa: E402
 
@@ -58,7 +59,7 @@ class PassProbe:
         if agent == d.fetch and d.pass_offset <= d.f_act < d.search_offset:
             i = d.f_act - d.pass_offset
             self.current = {"i": i, "staged": len(d.team.staged), "ticks": 0, "basket": sum(d.team.basket_counts(i)),
-                            "log_from": len(d.team.log)}
+                            "key": d.staging_key(d.f_act), "log_from": len(d.team.log)}
         elif agent == d.fetch:
             self.current = None
 
@@ -94,8 +95,9 @@ class PassProbe:
             self.current = None
 
 
-def pass_report(records: list[dict], episodes: int) -> None:
-    """Twin passes by (abstract precondition, twin outcome), and the failures' circumstances."""
+def pass_report(records: list[dict], episodes: int, calibration: Calibration | None) -> None:
+    """Twin passes by (abstract precondition, twin outcome), by staging key (beside what ``calibration``, the one
+    the policy trained on, has for that key), and the failures' circumstances."""
     done = [r for r in records if not r["cut"]]
     print(f"\nPass-to-M on the twin: {len(done)} finished ({len(done) / episodes:.1f} per episode), "
           f"mean {statistics.fmean(r['ticks'] for r in done) if done else 0:.2f} ticks")
@@ -109,6 +111,15 @@ def pass_report(records: list[dict], episodes: int) -> None:
     for i in sorted({r["i"] for r in done}):
         ticks = Counter(r["ticks"] for r in done if r["i"] == i and r["ok"] and r["staged"])
         print(f"succeeded passes of a tool to TurtleBot {i}, ticks: {dict(sorted(ticks.items()))}")
+    print("\nsucceeded passes by staging key (slot, tools staged, tools in the receiving basket):")
+    print("| pass | slot | staged | in basket | count | twin ticks | calibrated mean ticks (its entry's count) |")
+    print("|---|---|---|---|---|---|---|")
+    by_key = Counter((r["i"], r["key"]) for r in done if r["ok"] and r["key"])
+    for (i, key), n in sorted(by_key.items()):
+        ticks = Counter(r["ticks"] for r in done if r["ok"] and (r["i"], r["key"]) == (i, key))
+        entry = calibration.entry(f"Pass-to-M{i}", *key) if calibration else None
+        drawn = f"{entry['duration']['mean']:.2f} ({entry['count']})" if entry else "—"
+        print(f"| Pass-to-M{i} | {' | '.join(map(str, key))} | {n} | {dict(sorted(ticks.items()))} | {drawn} |")
     print("\npasses that failed or that the abstract domain would have failed "
           "(start -> end: waiting / at spot / basket-to-spot m / TurtleBot macro):")
     for r in done:
@@ -190,7 +201,8 @@ def main() -> None:
         for (name, reason), count in reasons.most_common(8):
             print(f"  {count / args.episodes:6.1f}  {name}: {reason or '(no reason given)'}")
         if args.passes:
-            pass_report(probe.records, args.episodes)
+            path = (policy.trained_on.get("options") or {}).get("calibration")
+            pass_report(probe.records, args.episodes, Calibration.load(path) if path else None)
 
 
 if __name__ == "__main__":

@@ -1,6 +1,7 @@
 """Calibration by staging slot: the abstract warehouse books the twin's slots and draws each slot's durations (issue 5)."""
 
 import json
+import statistics
 
 import numpy as np
 import pytest
@@ -9,7 +10,7 @@ import twin
 from twin import registry
 from twin.calibration import CalibrationError
 from twin.core import RUNNING, SUCCEEDED
-from twin.domains.warehouse import scripted_policy, stocked_policy
+from twin.domains.warehouse import piling_policy, scripted_policy, stocked_policy
 
 
 class SlotProbe:
@@ -30,7 +31,10 @@ class SlotProbe:
             return
         key = d.staging_key(d.f_act)
         controller = d.team.controllers[d.fetch]
-        self.starts.append((d.action_names[d.fetch][d.f_act], key, getattr(controller, "slot", None), len(d.team.staged)))
+        name = d.action_names[d.fetch][d.f_act]
+        receiver = d.f_act - d.pass_offset if name.startswith("Pass") else None
+        load = None if receiver is None else len(d.team.tools_in(d.team.bots[receiver]))
+        self.starts.append((name, key, getattr(controller, "slot", None), len(d.team.staged), load))
         self.before = (d.f_act, key, list(d.staged_slots))
 
     def after_tick(self, engine, reward: float) -> None:
@@ -54,12 +58,14 @@ def test_the_abstract_staging_slots_are_the_twins():
         policy = stocked_policy(env.domain)
         while not decision.done:
             decision = env.step_decision(policy.act(decision))
-        slot_one = {name[:6] for name, key, _, _ in probe.starts if key and key[0] == 1}
+        slot_one = {name[:6] for name, key, *_ in probe.starts if key and key[0] == 1}
         if slot_one == {"Pass-t", "Search"}:
             break
     assert slot_one == {"Pass-t", "Search"}, "no pass from and no search into slot 1 in four episodes"
-    for name, key, slot, staged in probe.starts:
-        if name.startswith(("Pass", "Search")) and slot is not None:
+    for name, key, slot, staged, load in probe.starts:
+        if name.startswith("Pass") and slot is not None:
+            assert key == (slot, staged, load), name  # the receiving basket's tools, as the twin counts them
+        elif name.startswith("Search") and slot is not None:
             assert key == (slot, staged), name
         else:
             assert key is None or name.startswith("Search"), name  # a search that the twin refuses at once
@@ -72,10 +78,13 @@ def _entry(ticks: int, count: int = 1, **parts) -> dict:
 
 
 def _slot_calibration(tmp_path) -> str:
-    """Passes to TurtleBot 0: 3 ticks from slot 0 with one tool staged, 4 with two, 9 from slot 1 (any count);
-    to TurtleBot 1: 5 (no slot entries); searches into slot 1: 8 ticks, else the pooled 6."""
-    to_0 = _entry(3, 3, per_slot={"0": _entry(3, 2, per_staged={"1": _entry(3), "2": _entry(4)}), "1": _entry(9)})
-    passes = _entry(3, 4, per_action={"Pass-to-M0": to_0, "Pass-to-M1": _entry(5)})
+    """Passes to TurtleBot 0 from slot 0: 3 ticks with one tool staged, 4 with two; from slot 1 with one staged:
+    11 onto one tool in the basket, else 9; from slot 1 with two staged: 12.  To TurtleBot 1: 5 (no slot entries).
+    Searches into slot 1: 8 ticks, else the pooled 6."""
+    slot_1 = _entry(9, 4, per_staged={"1": _entry(9, 3, per_load={"0": _entry(9, 2), "1": _entry(11)}),
+                                      "2": _entry(12)})
+    to_0 = _entry(3, 6, per_slot={"0": _entry(3, 2, per_staged={"1": _entry(3), "2": _entry(4)}), "1": slot_1})
+    passes = _entry(3, 7, per_action={"Pass-to-M0": to_0, "Pass-to-M1": _entry(5)})
     searches = _entry(6, 3, per_action={f"Search-Tool{j}": _entry(6, per_slot={"1": _entry(8)}) for j in range(3)})
     path = tmp_path / "slots.json"
     path.write_text(json.dumps({"scenario": "warehouse-c", "macro_actions": {"Pass-to-M": passes,
@@ -83,16 +92,23 @@ def _slot_calibration(tmp_path) -> str:
     return str(path)
 
 
+def _expected_pass_ticks(name: str, key: tuple[int, int, int]) -> int:
+    if name == "Pass-to-M1":
+        return 5
+    slot, staged, load = key
+    if slot == 0:
+        return {1: 3, 2: 4}[staged]
+    return 12 if staged == 2 else 11 if load == 1 else 9  # a load never observed falls back to its staged entry
+
+
 def test_a_macro_action_draws_its_slots_entry(tmp_path):
     env = twin.make("warehouse-c", calibration=_slot_calibration(tmp_path))
     d = env.domain
-    expected = {("Pass-to-M0", (0, 1)): 3, ("Pass-to-M0", (0, 2)): 4, ("Pass-to-M0", (1, 1)): 9,
-                ("Pass-to-M0", (1, 2)): 9, ("Pass-to-M1", (0, 1)): 5, ("Pass-to-M1", (0, 2)): 5,
-                ("Pass-to-M1", (1, 1)): 5, ("Pass-to-M1", (1, 2)): 5}
     seen = {}
-    for seed in range(3):
+    for seed, make_policy in [(0, stocked_policy), (1, stocked_policy), (2, stocked_policy),
+                              (0, piling_policy), (1, piling_policy)]:
         decision = env.reset_decision(seed=seed)
-        policy = stocked_policy(d)
+        policy = make_policy(d)
         key = None
         while not decision.done:
             actions = policy.act(decision)
@@ -102,10 +118,29 @@ def test_a_macro_action_draws_its_slots_entry(tmp_path):
             if decision.ready[d.fetch] and not decision.done and key is not None:
                 seen.setdefault((name, key), set()).add(decision.agent_duration[d.fetch])
     passes = {k: v for k, v in seen.items() if k[0].startswith("Pass")}
-    assert {("Pass-to-M0", (0, 1)), ("Pass-to-M0", (0, 2)), ("Pass-to-M0", (1, 1))} <= set(passes)
-    assert passes == {k: {expected[k]} for k in passes}
+    to_0 = {key for name, key in passes if name == "Pass-to-M0"}
+    assert {(0, 1), (0, 2), (1, 1)} <= {key[:2] for key in to_0}
+    assert {0, 1, 2} <= {key[2] for key in to_0}, "no pass onto a pile of one and of two tools"
+    assert passes == {k: {_expected_pass_ticks(*k)} for k in passes}
     searches = {key: ticks for (name, key), ticks in seen.items() if name.startswith("Search")}
     assert searches[(0, 0)] == {6} and searches[(1, 1)] == {8}
+
+
+def test_piling_turtlebots_leave_the_table_with_three_tools():
+    env = twin.make("warehouse-c")
+    d = env.domain
+    loads = []
+    for seed in range(2):
+        decision = env.reset_decision(seed=seed)
+        policy = piling_policy(d)
+        while not decision.done:
+            actions = policy.act(decision)
+            for i in range(d.n_tbs):
+                if decision.ready[i] and d.at_table_spot(i) and actions[i] != d.go_tool:
+                    loads.append(sum(d.basket[i]))
+            decision = env.step_decision(actions)
+        assert env.engine.episode_return > -250, "the piling team delivers"
+    assert loads and max(loads) == 3 and statistics.fmean(loads) > 2, loads
 
 
 def test_nominal_episodes_are_the_kernels_with_the_slots_booked():
@@ -133,6 +168,10 @@ def test_nominal_episodes_are_the_kernels_with_the_slots_booked():
     ({"0": {"count": 1}}, "per_slot.0 needs count"),
     ({"0": _entry(4, 2), "1": _entry(4, 2)}, "per_slot sum to 4, more than"),
     ({"0": _entry(4, 2, per_staged={"1": _entry(4)})}, r"per_slot.0.per_staged sum to 1, not"),
+    ({"0": _entry(4, 2, per_staged={"1": _entry(4, 2, per_load={"x": _entry(4, 2)})})},
+     r"per_slot.0.per_staged.1.per_load.x is not a whole number"),
+    ({"0": _entry(4, 2, per_staged={"1": _entry(4, 2, per_load={"0": _entry(4)})})},
+     r"per_slot.0.per_staged.1.per_load sum to 1, not"),
 ])
 def test_a_malformed_slot_entry_is_named(tmp_path, per_slot, problem):
     own = _entry(4, 3, per_slot=per_slot)

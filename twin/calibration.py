@@ -15,20 +15,24 @@ The Fetch's families also keep one entry per macro-action (``per_action``:
 parameter the abstract domain knows when the macro-action starts and the
 physics can depend on it: a pass to TurtleBot 1 takes a tick longer than one
 to TurtleBot 0 (its table spot is farther from the arm).  Each of those is
-split again by the staging slot the tool is passed from or placed into and by
-the number of tools staged when the macro-action starts (``per_slot`` →
-``per_staged``): the slot decides how far the arm reaches — a pass from slot 1,
+split again by the staging slot the tool is passed from or placed into, by
+the number of tools staged when the macro-action starts and, for a pass, by the
+number of tools already in the receiving basket (``per_slot`` → ``per_staged``
+→ ``per_load``): the slot decides how far the arm reaches — a pass from slot 1,
 on TurtleBot 1's side, to TurtleBot 0 takes 7–8 ticks against 4 from slot 0 —
-and the abstract domain books the same slots
+and a pass onto a pile lowers the tool onto it more slowly; the abstract domain
+books the same slots and baskets
 (:meth:`twin.domains.warehouse.Warehouse.staging_key`).  The abstract domain
-draws from the most specific entry observed and falls back to the
-macro-action's, then to the family's pooled entry (files written before
-``per_slot`` or ``per_action`` existed).
+draws from the most specific entry observed and falls back to the less
+specific ones, then to the family's pooled entry (files written before a split
+existed).
 
 Policies: ``scripted`` (the scenario's scripted team), ``stocked`` (the same
 team with a Fetch that searches whenever a slot is free, so passes also start
 with both slots full and from slot 1, which the scripted team hardly does),
-``random`` (uniform macro-actions), or a comma-separated mix played in turn.
+``piling`` (the stocked team with TurtleBots that wait at the table for three
+tools while there are more, so passes also land on piles), ``random``
+(uniform macro-actions), or a comma-separated mix played in turn.
 
 A :class:`Calibration` is written as JSON (per family: count, success rate,
 duration mean, quantiles and histogram, and for the Fetch the same per
@@ -53,6 +57,9 @@ from twin.core import RUNNING, SUCCEEDED
 
 MIN_TRAVEL = 0.3  # m
 QUANTILES = (0.1, 0.25, 0.5, 0.75, 0.9)
+# how a Fetch macro-action's entry splits, one level per element of its staging key: the staging slot, the tools
+# staged, the tools in the receiving basket (passes only)
+SPLITS = ("per_slot", "per_staged", "per_load")
 
 
 def family(action_name: str) -> str:
@@ -111,31 +118,36 @@ class Calibration:
     speed: float | None  # metres per tick
     meta: dict = field(default_factory=dict)
 
-    def entry(self, name: str, slot: int | None = None, staged: int | None = None) -> dict | None:
-        """The statistics ``name`` is drawn from, the most specific observed of: its entry for staging
-        ``slot`` with ``staged`` tools staged, for ``slot``, its own, its family's; ``None`` if never observed."""
+    def entry(self, name: str, *key: int | None) -> dict | None:
+        """The statistics ``name`` is drawn from with staging ``key`` (slot, tools staged, tools in the receiving
+        basket: a prefix of it, or none), the most specific observed of: its entry for the whole key, for
+        shorter prefixes of it, its own, its family's; ``None`` if never observed."""
         pooled = self.macro_actions.get(family(name))
         if not pooled:
             return None
-        own = pooled.get("per_action", {}).get(name) or {}
-        in_slot = (own.get("per_slot", {}).get(str(slot)) if slot is not None else None) or {}
-        with_staged = in_slot.get("per_staged", {}).get(str(staged)) if staged is not None else None
-        for candidate in (with_staged, in_slot, own, pooled):
+        node = pooled.get("per_action", {}).get(name) or {}
+        chain = [node]
+        for split, part in zip(SPLITS, key):
+            if part is None:
+                break
+            node = node.get(split, {}).get(str(part)) or {}
+            chain.append(node)
+        for candidate in [*reversed(chain), pooled]:
             if candidate and candidate["count"]:
                 return candidate
         return None
 
-    def duration_sampler(self, name: str, slot: int | None = None, staged: int | None = None):
+    def duration_sampler(self, name: str, *key: int | None):
         """``rng -> ticks`` drawing from :meth:`entry`'s histogram, or ``None`` if it was never observed."""
-        entry = self.entry(name, slot, staged)
+        entry = self.entry(name, *key)
         if entry is None:
             return None
         hist = entry["duration"]["histogram"]
         ticks, counts = list(hist["ticks"]), list(hist["counts"])
         return lambda rng: rng.choices(ticks, weights=counts)[0]
 
-    def success_rate(self, name: str, slot: int | None = None, staged: int | None = None) -> float:
-        entry = self.entry(name, slot, staged)
+    def success_rate(self, name: str, *key: int | None) -> float:
+        entry = self.entry(name, *key)
         return float(entry["success_rate"]) if entry else 1.0
 
     def twin_version_now(self) -> str | None:
@@ -192,9 +204,7 @@ class Calibration:
                                            f"macro-action")
                 where = f"macro_actions.{name}.per_action.{action}"
                 _check_entry(path, where, own)
-                _check_split(path, where, own, "per_slot", equal=False)
-                for slot, in_slot in own.get("per_slot", {}).items():
-                    _check_split(path, f"{where}.per_slot.{slot}", in_slot, "per_staged", equal=True)
+                _check_splits(path, where, own, SPLITS)
         speed = raw.get("turtlebot_speed")
         if speed is not None and not speed > 0:
             raise CalibrationError(f"{path}: turtlebot_speed must be positive, got {speed}")
@@ -217,9 +227,11 @@ def _check_entry(path: Path, where: str, entry) -> None:
                                f"matching ticks (whole numbers >= 1) and counts (summing to count)")
 
 
-def _check_split(path: Path, where: str, entry: dict, field_name: str, equal: bool) -> None:
-    """``entry[field_name]`` splits ``entry``'s samples by a whole number (slot, tools staged): every part a
-    well-formed entry, their counts summing to ``entry``'s (``equal``) or at most to it (samples without a slot)."""
+def _check_splits(path: Path, where: str, entry: dict, splits: tuple[str, ...]) -> None:
+    """``entry[splits[0]]`` splits ``entry``'s samples by a whole number (slot, tools staged, tools in the basket):
+    every part a well-formed entry, split again by the next level; their counts sum to at most ``entry``'s at the
+    first level (samples without a slot) and to exactly it below."""
+    field_name = splits[0]
     parts = entry.get(field_name, {})
     if not isinstance(parts, dict):
         raise CalibrationError(f"{path}: {where}.{field_name} must map whole numbers to statistics")
@@ -227,7 +239,10 @@ def _check_split(path: Path, where: str, entry: dict, field_name: str, equal: bo
         if not key.isdigit():
             raise CalibrationError(f"{path}: {where}.{field_name}.{key} is not a whole number")
         _check_entry(path, f"{where}.{field_name}.{key}", part)
+        if splits[1:]:
+            _check_splits(path, f"{where}.{field_name}.{key}", part, splits[1:])
     total = sum(part["count"] for part in parts.values())
+    equal = field_name != SPLITS[0]
     if parts and (total != entry["count"] if equal else total > entry["count"]):
         raise CalibrationError(f"{path}: the counts of {where}.{field_name} sum to {total}, "
                                f"{'not' if equal else 'more than'} {where}'s count {entry['count']}")
@@ -247,7 +262,7 @@ def _policy(scenario_id: str, name: str, domain, seed: int):
     return make(domain)
 
 
-POLICIES = ("scripted", "stocked", "random")
+POLICIES = ("scripted", "stocked", "piling", "random")
 
 
 def calibrate(scenario_id: str, trials: int, seed: int = 0, policy: str = "scripted", progress: bool = True,
@@ -261,7 +276,7 @@ def calibrate(scenario_id: str, trials: int, seed: int = 0, policy: str = "scrip
     env = registry.make(scenario_id, fidelity="physics", **options)
     domain = env.domain
     stats: dict[str, MacroStats] = {}
-    fetch_stats: dict[tuple, MacroStats] = {}  # the Fetch's: (Pass-to-M0,), (Pass-to-M0, slot), (.., slot, staged)
+    fetch_stats: dict[tuple, MacroStats] = {}  # the Fetch's: (Pass-to-M0,), (Pass-to-M0, slot), … every key prefix
     travel = [0.0, 0]  # metres, ticks
     rng = random.Random(seed)
     for trial in tqdm(range(trials), desc=f"calibrating {scenario_id}", disable=not progress):
@@ -286,7 +301,7 @@ def calibrate(scenario_id: str, trials: int, seed: int = 0, policy: str = "scrip
                 ok = decision.status[i] == SUCCEEDED
                 entries = [stats.setdefault(family(name), MacroStats())]
                 if i == domain.fetch and name != family(name):
-                    keys = [(name,)] + ([(name, staging[0]), (name, *staging)] if staging else [])
+                    keys = [(name, *(staging or ())[:depth]) for depth in range(len(staging or ()) + 1)]
                     entries += [fetch_stats.setdefault(key, MacroStats()) for key in keys]
                 for entry in entries:
                     entry.durations.append(decision.agent_duration[i])
@@ -298,13 +313,14 @@ def calibrate(scenario_id: str, trials: int, seed: int = 0, policy: str = "scrip
     meta = {"fidelity": "physics", "options": options, "policy": policy, "trials": trials, "seed": seed,
             "tick_seconds": domain.team.tick_control * domain.arena.sim.control_dt}
     families = {k: v.to_json() for k, v in sorted(stats.items())}
-    for key, entry in sorted(fetch_stats.items()):
-        name = key[0]
-        own = families[family(name)].setdefault("per_action", {})
-        if len(key) == 1:
-            own[name] = entry.to_json()
-        elif len(key) == 2:
-            own[name].setdefault("per_slot", {})[str(key[1])] = entry.to_json()
-        else:
-            own[name]["per_slot"][str(key[1])].setdefault("per_staged", {})[str(key[2])] = entry.to_json()
+    for key, entry in sorted(fetch_stats.items()):  # every key after its prefixes
+        name, *parts = key
+        node = families[family(name)].setdefault("per_action", {})
+        if not parts:
+            node[name] = entry.to_json()
+            continue
+        node = node[name]
+        for split, part in zip(SPLITS, parts[:-1]):
+            node = node[split][str(part)]
+        node.setdefault(SPLITS[len(parts) - 1], {})[str(parts[-1])] = entry.to_json()
     return Calibration(scenario_id, env.version, families, speed, meta)

@@ -96,7 +96,9 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
         for action, own in pooled.get("per_action", {}).items():
             rows.append(("  " + action, own))
             for slot, in_slot in own.get("per_slot", {}).items():
-                rows += [(f"    slot {slot}, {n} staged", e) for n, e in in_slot.get("per_staged", {}).items()]
+                for n, with_staged in in_slot.get("per_staged", {}).items():
+                    rows.append((f"    slot {slot}, {n} staged", with_staged))
+                    rows += [(f"      onto {load} in basket", e) for load, e in with_staged.get("per_load", {}).items()]
         for name, entry in rows:
             q = entry["duration"]["quantiles"]
             print(f"{name:<22} {entry['count']:>6} {entry['success_rate']:>8.2f} "
@@ -138,7 +140,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scenario")
     p.add_argument("--trials", type=int, default=20, help="episodes to play on the twin")
     p.add_argument("--policy", default="scripted",
-                   help="scripted, stocked (its Fetch fills both staging slots), random, or a comma-separated mix "
+                   help="scripted, stocked (its Fetch fills both staging slots), piling (stocked, and its "
+                        "TurtleBots wait for three tools), random, or a comma-separated mix "
                         "played in turn (default: scripted)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", metavar="FILE.json", help="default: calibration/SCENARIO.json")

@@ -78,11 +78,12 @@ Calibrated durations (option ``calibration=PATH``, a file written by ``twin
 calibrate``, :mod:`twin.calibration`): the TurtleBots move at the calibrated
 speed (straight-line metres per tick on the twin); each Search-Tool and
 Pass-to-M lasts a number of ticks drawn from the twin's histogram for that
-macro-action, staging slot and number of tools staged when it starts
-(``Pass-to-M0`` from slot 1, on TurtleBot 1's side, with one tool staged:
-:meth:`Warehouse.staging_key`), falling back to the macro-action's entry
-over every slot, then to its family's, for keys never observed and older
-files; and one that would succeed here fails with the twin's failure rate
+macro-action, staging slot, number of tools staged when it starts and, for a
+pass, number of tools already in the receiving basket (``Pass-to-M0`` from
+slot 1, on TurtleBot 1's side, with one tool staged, onto an empty basket:
+:meth:`Warehouse.staging_key`), falling back to the less specific entries,
+then to the macro-action's over every slot and to its family's, for keys
+never observed and older files; and one that would succeed here fails with the twin's failure rate
 (a fumbled pass costs ``failed_pass`` and keeps the tool staged; a fumbled
 search stages nothing) — all drawn from the domain's rng.  Wait-M and Go-Tool's
 wait keep their nominal ticks.  Without the option nothing is drawn and the
@@ -196,15 +197,7 @@ class Warehouse(Domain):
         if calibration is not None:
             if calibration.speed is not None:
                 self.speed = calibration.speed
-            keys = [None] + [(slot, n) for slot in range(staging_capacity) for n in range(staging_capacity + 1)]
-            self._draws = [{key: (lambda rng, c=self.fetch_costs[0]: c, 1.0) for key in keys}]  # Wait-M stays 1 tick
-            for a, name in enumerate(fetch_actions[1:], start=1):
-                draws = {}
-                for key in keys:
-                    drawn = calibration.duration_sampler(name, *(key or ()))
-                    draws[key] = (drawn or (lambda rng, c=self.fetch_costs[a]: c),
-                                  calibration.success_rate(name, *(key or ())))
-                self._draws.append(draws)
+            self._draws = [{} for _ in fetch_actions]  # filled as staging keys come up
         self.n_subtasks = k + 1
         self._loc_size = n + 3
         self._human_size = self.n_subtasks * n
@@ -299,7 +292,7 @@ class Warehouse(Domain):
                 if self._draws is None:
                     self.f_left = self.fetch_costs[a]
                 else:
-                    draw, self._f_success = self._draws[a][self.staging_key(a)]
+                    draw, self._f_success = self._draw(a, self.staging_key(a))
                     self.f_left = draw(self.rng)
                 self.f_cost = self.f_left
                 if self.pass_offset <= a < self.search_offset:
@@ -382,6 +375,17 @@ class Warehouse(Domain):
         """A fresh abstract world with the same parameters, for planning by simulation."""
         return copy.deepcopy(self)
 
+    def _draw(self, a: int, key: tuple[int, ...] | None):
+        """The calibrated (duration draw, success rate) of the Fetch's macro-action ``a`` with staging ``key``
+        (Wait-M keeps its nominal tick), looked up once per key."""
+        draws = self._draws[a]
+        if key not in draws:
+            name = self.action_names[self.fetch][a]
+            drawn = self.calibration.duration_sampler(name, *(key or ())) if a else None
+            draws[key] = (drawn or (lambda rng, c=self.fetch_costs[a]: c),
+                          self.calibration.success_rate(name, *(key or ())) if a else 1.0)
+        return draws[key]
+
     def _fumbled(self) -> bool:
         """With a calibration: the Fetch's running macro-action fails as often as on the twin."""
         return self._f_success is not None and self.rng.random() >= self._f_success
@@ -390,16 +394,18 @@ class Warehouse(Domain):
         """The staging slot a Search-Tool places into: the lowest one no staged tool lies in (as on the twin)."""
         return next(k for k in range(self.staging_capacity) if k not in self.staged_slots)
 
-    def staging_key(self, a: int) -> tuple[int, int] | None:
-        """``(slot, tools staged)`` for the Fetch's macro-action ``a`` starting now, ``None`` if it moves no tool.
+    def staging_key(self, a: int) -> tuple[int, ...] | None:
+        """``(slot, tools staged)`` for the Fetch's macro-action ``a`` starting now, and for a pass the tools
+        already in the receiving basket; ``None`` if it moves no tool.
 
         A pass hands over the first staged tool, from its slot; a search that
         can succeed places its tool into :meth:`free_slot`.  On the twin the
         slot decides how far the arm reaches (slot 1 lies on TurtleBot 1's
-        side), so calibrated durations are drawn per key."""
+        side) and a pass onto a pile lowers the tool more slowly, so
+        calibrated durations are drawn per key."""
         staged = len(self.staged)
         if self.pass_offset <= a < self.search_offset:
-            return (self.staged_slots[0], staged) if staged else None
+            return (self.staged_slots[0], staged, sum(self.basket[a - self.pass_offset])) if staged else None
         if a >= self.search_offset and staged < self.staging_capacity and self.found[a - self.search_offset] < self.per_type:
             return (self.free_slot(), staged)
         return None
@@ -577,16 +583,19 @@ class ScriptedPolicy:
     carries each basket tool to the most urgent human that needs that type
     next: at once if the human can take it now (after collecting one more staged
     tool when there is time to spare), else it waits at the workshop until the
-    human can.  Without a deliverable tool it waits at its table spot.
+    human can.  Without a deliverable tool it waits at its table spot; with
+    ``pile`` it also waits there, while tools are staged or still to be found,
+    until its basket holds ``pile`` tools.
     """
 
     def __init__(
         self, domain: Warehouse, spare: int = -8, hold: int = 1, plan: list[int] | None = None,
-        choose_plan: bool = True, max_plans: int = 60,
+        choose_plan: bool = True, max_plans: int = 60, pile: int = 0,
     ) -> None:
         self.domain = domain
         self.spare = spare
         self.hold = hold
+        self.pile = pile
         self.plan = plan
         self.choose_plan = choose_plan
         self.max_plans = max_plans
@@ -755,6 +764,9 @@ class ScriptedPolicy:
         d = self.domain
         if d.status[d.fetch] == RUNNING and d.f_act == d.pass_offset + i:
             return d.go_tool  # a pass to this TurtleBot is under way: stay for it
+        if sum(d.basket[i]) < self.pile and d.at_table_spot(i) and (
+                d.staged or any(n < d.per_type for n in d.found)):
+            return d.go_tool  # piling: wait for another tool while any is staged or still to be found
         claimed = self._claimed(i)
         by_type: dict[int, list[tuple[int, int, int, int]]] = {}
         for h in range(d.n_humans):
@@ -813,3 +825,9 @@ def stocked_policy(domain: Warehouse) -> ScriptedPolicy:
     """The scripted team with a Fetch that never holds a staged tool for an arriving TurtleBot: it searches
     whenever a slot is free, so its passes also start with both slots full and from slot 1 (calibration)."""
     return ScriptedPolicy(domain, hold=0)
+
+
+def piling_policy(domain: Warehouse) -> ScriptedPolicy:
+    """The stocked team with TurtleBots that stay at the table until three tools lie in their basket (while
+    there are more), so passes also land on piles (calibration)."""
+    return ScriptedPolicy(domain, hold=0, pile=3)
