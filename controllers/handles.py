@@ -15,6 +15,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+_FULLY_AWAKE = -(1 + mujoco.mjMINAWAKE)  # MjData.tree_asleep of a moving tree; a still one counts up to sleep at 0
+
 
 class HandleError(ValueError):
     """A name of a robot's registration is not in the compiled scene."""
@@ -251,7 +253,7 @@ class Arm:
         self._grip_index = index(self.gripper_actuators)
         self._kp = self.kp.tolist()
         # the scene's arrays, kept: MjData's buffers never move, and each attribute read costs more than the write
-        self._ctrl, self._qvel, self._awake = data.ctrl, data.qvel, data.tree_awake
+        self._ctrl, self._qvel, self._asleep = data.ctrl, data.qvel, data.tree_asleep
         self._wake_dof = int(self.dadr[0])
         self._n_grip = len(self.gripper_actuators)
         joints, grip = self._ctrl_index, self._grip_index
@@ -321,25 +323,33 @@ class Arm:
         ctrl = self._set_points(q_des, tau_ff)
         n = len(ctrl)
         ctrl += [float(opening)] * self._n_grip
-        if not self._awake[self.tree]:  # as _set, once for the joints and once for the gripper
+        if self._asleep[self.tree] > _FULLY_AWAKE:  # as _set, once for the joints and once for the gripper
             old = self._ctrl[self._joint_and_grip].tolist()
-            if old != ctrl:  # the same set points again (an arm asleep while it holds): none changed
-                for part in (slice(0, n), slice(n, None)):
-                    if any(abs(a - b) > 1e-9 for a, b in zip(old[part], ctrl[part])):
-                        self._qvel[self._wake_dof] += 1e-6
+            self._wake_if_changed(old[:n], ctrl[:n])
+            self._wake_if_changed(old[n:], ctrl[n:])
         self._ctrl[self._joint_and_grip] = ctrl
 
     def _set(self, actuators: slice | np.ndarray, ctrl) -> None:
-        """Write set points; an arm asleep while it held still (the scene may let it sleep) wakes when they change."""
-        if not self._awake[self.tree]:  # compared in plain floats: a handful of set points, every tick
+        """Write set points; an arm that held still (the scene lets it sleep) is kept awake when they change."""
+        if self._asleep[self.tree] > _FULLY_AWAKE:  # asleep, or still and counting down to sleep
             old = self._ctrl[actuators].tolist()
             if isinstance(ctrl, np.ndarray):
                 new = ctrl.tolist()
             else:
                 new = ctrl if isinstance(ctrl, list) else [float(ctrl)] * len(old)
-            if old != new and any(abs(a - b) > 1e-9 for a, b in zip(old, new)):
-                self._qvel[self._wake_dof] += 1e-6
+            self._wake_if_changed(old, new)
         self._ctrl[actuators] = ctrl
+
+    def _wake_if_changed(self, old: list[float], new: list[float]) -> None:
+        """A set point changed (compared in plain floats: a handful, every tick): wake an asleep arm, and give an
+        awake one that was about to sleep its full count again — MuJoCo decides sleep from the velocities, so an
+        arm still on the step its set point changes would fall asleep with the new set point and never move."""
+        if old == new or not any(abs(a - b) > 1e-9 for a, b in zip(old, new)):
+            return
+        if self._asleep[self.tree] >= 0:
+            self._qvel[self._wake_dof] += 1e-6  # a velocity wakes a sleeping tree and its island
+        else:
+            self._asleep[self.tree] = _FULLY_AWAKE
 
     def pad_contacts(self, bodies: set[int]) -> tuple[bool, bool]:
         """Whether each pad touches a geom of one of ``bodies``."""

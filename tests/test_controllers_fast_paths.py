@@ -20,12 +20,16 @@ def _fetch():
     return data, arm
 
 
-@pytest.mark.parametrize("asleep", [False, True])
+SLEEP_STATES = {"moving": -(1 + mujoco.mjMINAWAKE), "still": -1, "asleep": None}  # MjData.tree_asleep
+
+
+@pytest.mark.parametrize("state", list(SLEEP_STATES))
 @pytest.mark.parametrize("move_joints, move_grip", [(False, False), (True, False), (False, True), (True, True)])
-def test_command_and_grip_writes_and_wakes_as_command_then_grip(asleep, move_joints, move_grip):
+def test_command_and_grip_writes_and_wakes_as_command_then_grip(state, move_joints, move_grip):
     scenes = [_fetch(), _fetch()]
     for data, arm in scenes:
-        data.tree_awake[arm.tree] = 0 if asleep else 1
+        value = SLEEP_STATES[state]
+        data.tree_asleep[arm.tree] = arm.tree if value is None else value  # asleep: a cycle of its own tree
     data0, arm0 = scenes[0]
     q = arm0.data.ctrl[arm0._ctrl_index].copy()
     tau = np.linspace(-3.0, 3.0, len(q)) if move_joints else np.zeros(len(q))  # zero: the set points stay
@@ -36,7 +40,13 @@ def test_command_and_grip_writes_and_wakes_as_command_then_grip(asleep, move_joi
     fast.command_and_grip(q, tau, opening)
     assert np.array_equal(d_plain.ctrl, d_fast.ctrl)
     assert np.array_equal(d_plain.qvel, d_fast.qvel)  # the same wake-up nudges, one per changed part
-    assert (d_fast.qvel[fast.dadr[0]] > 0) == (asleep and (move_joints or move_grip))
+    assert np.array_equal(d_plain.tree_asleep, d_fast.tree_asleep)
+    changed = move_joints or move_grip
+    assert (d_fast.qvel[fast.dadr[0]] > 0) == (state == "asleep" and changed)
+    # a still arm whose set point changes gets its full count again (it would sleep with the new set point)
+    expected = {"moving": SLEEP_STATES["moving"], "still": SLEEP_STATES["moving"] if changed else -1,
+                "asleep": fast.tree}[state]
+    assert d_fast.tree_asleep[fast.tree] == expected
 
 
 def test_base_pose_is_worked_out_again_when_the_base_moves():
