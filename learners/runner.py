@@ -501,7 +501,10 @@ def load_policy(path: Path | str, scenario: str | None = None, options: dict[str
     facts = checkpoint.scenario_facts(env, spec)
     saved_facts = dict(payload["scenario"])
     if chosen_fidelity != saved_fidelity:
-        facts["version"] = twin.registry.entry(scenario_id).version_for(saved_fidelity)
+        item = twin.registry.entry(scenario_id)
+        trained = twin.registry.resolve_options(item, trained_options, saved_fidelity)
+        trained.pop("horizon", None)
+        facts["version"] = item.version_for(saved_fidelity, trained)
         saved_facts["options"] = {k: v for k, v in saved_facts["options"].items() if k in facts["options"]}
         facts["options"] = {k: v for k, v in facts["options"].items() if k in saved_facts["options"]}
     fatal, soft = checkpoint.mismatches(saved_facts, facts)

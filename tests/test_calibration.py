@@ -165,3 +165,27 @@ def test_the_shipped_calibrations_measured_todays_twin(scenario):
     """benchmarks/data's files are what RESULTS trains on: a scene edit must come with new files."""
     cal = Calibration.load(Path(__file__).parents[1] / "benchmarks" / "data" / f"{scenario}-calibration.json")
     assert cal.version == twin.make(scenario, fidelity="physics").version == cal.twin_version_now()
+
+
+def test_a_policy_is_held_to_the_calibration_it_trained_on(tmp_path):
+    """The calibration's content is part of the scenario version: rewriting the file (``twin calibrate`` again)
+    makes a policy trained on the old one a policy of another scenario, refused unless forced."""
+    from learners.checkpoint import CheckpointError
+    from learners.runner import load_policy
+
+    path = tmp_path / "cal.json"
+    path.write_text((Path(__file__).parents[1] / "benchmarks/data/warehouse-a-calibration.json").read_text())
+    out = tmp_path / "run"
+    assert main(["train", "warehouse-a", "--learner", "mac_iac", "-o", f"calibration={path}", "--episodes", "2",
+                 "--envs", "1", "--set", "eval_every=2", "--set", "eval_episodes=1", "--set", "episodes_per_train=1",
+                 "--no-progress", "--out", str(out)]) == 0
+    assert "+calibration." in json.loads((out / "config.json").read_text())["scenario"]["version"]
+    for fidelity in ("abstract", "physics"):
+        load_policy(out / "checkpoint.pt", fidelity=fidelity)
+    raw = json.loads(path.read_text())
+    raw["macro_actions"]["Wait-M"]["success_rate"] = 0.5
+    path.write_text(json.dumps(raw))
+    for fidelity in ("abstract", "physics"):
+        with pytest.raises(CheckpointError, match="version.*--force"):
+            load_policy(out / "checkpoint.pt", fidelity=fidelity)
+        load_policy(out / "checkpoint.pt", fidelity=fidelity, force=True)

@@ -75,11 +75,15 @@ class Entry:
         return self.module if fidelity == "abstract" else importlib.import_module(self.module.PHYSICS_MODULE)
 
     def version_for(self, fidelity: str, options: dict[str, Any] | None = None) -> str:
-        """The version at ``fidelity``; the physics one covers the scene files ``options`` choose (robots)."""
+        """The version at ``fidelity``; the physics one covers the scene files ``options`` choose (robots), the
+        abstract one the data files they name (a calibration)."""
         module = self.fidelity_module(fidelity)
         s = self.scenario
         if fidelity == "abstract":
-            return f"{module.VERSION}.{s.file_version}+{versions.abstract_digest(s.id, s.source, s.path)}"
+            # options that bring in data of their own (a calibration file) are part of the scenario trained on
+            data = getattr(module, "options_digest", None)
+            extra = data(options) if data and options else ""
+            return f"{module.VERSION}.{s.file_version}+{versions.abstract_digest(s.id, s.source, s.path)}{extra}"
         files = module.scene_files(s, self.defaults() if options is None else options)
         return f"{fidelity}-{module.VERSION}.{s.file_version}+{versions.physics_digest(s.source, files)}"
 

@@ -109,8 +109,10 @@ Departures from the reference, on purpose:
 from __future__ import annotations
 
 import copy
+import hashlib
 import math
 import warnings
+from pathlib import Path
 
 import numpy as np
 
@@ -556,6 +558,18 @@ def build(scenario: Scenario, options: dict) -> Warehouse:
     if calibration is not None:
         _warn_if_stale(calibration, path)
     return Warehouse(**parameters(scenario), calibration=calibration)
+
+
+def options_digest(options: dict) -> str:
+    """The calibration file's content in the scenario version (``+calibration.<digest>``): a policy trained on
+    one file is checked against the file a later evaluation reads, which ``twin calibrate`` may have rewritten."""
+    path = options.get("calibration")
+    if not path:
+        return ""
+    try:
+        return f"+calibration.{hashlib.sha256(Path(path).read_bytes()).hexdigest()[:8]}"
+    except OSError:
+        return ""  # build names the missing file
 
 
 def _warn_if_stale(calibration: Calibration, path: str) -> None:
