@@ -8,6 +8,7 @@ import pytest
 import twin
 from twin.core import FAILED, SUCCEEDED, TIMED_OUT
 from twin.domains import warehouse
+from twin.registry import OptionError
 from twin.rollout import run_episode
 from twin.scenario import ScenarioFileError, load_scenario, scenario_dir
 
@@ -175,6 +176,26 @@ def test_pass_without_a_waiting_turtlebot_costs_10_and_keeps_the_tool_staged():
     assert rewards == [-1.0, -1.0, -1.0, -11.0]
     assert engine.ready[2] and d.status[2] == FAILED
     assert d.staged == [0] and d.basket == [[0, 0, 0], [0, 0, 0]]
+
+
+def test_with_a_basket_capacity_a_pass_into_a_full_basket_fails_and_keeps_the_tool_staged():
+    env = twin.make("warehouse-a", basket_capacity=2)
+    env.reset_decision(0)
+    engine, d = env.engine, env.domain
+    give_tool(engine, tool=0)
+    give_tool(engine, tool=1)
+    assert d.basket[0] == [1, 1, 0] and d.status[2] == SUCCEEDED
+    acts = [GO_TOOL, GO_TOOL, SEARCH2]
+    ticks(engine, acts, 6)
+    acts[2] = PASS0
+    rewards = ticks(engine, acts, 4)
+    assert rewards[-1] == -11.0 and d.status[2] == FAILED  # the failed pass's -10, as without a waiting TurtleBot
+    assert d.staged == [2] and d.basket[0] == [1, 1, 0]
+    acts[2] = PASS1  # TurtleBot 1's basket has room
+    ticks(engine, acts, 4)
+    assert d.status[2] == SUCCEEDED and d.basket[1] == [0, 0, 1]
+    with pytest.raises(OptionError, match="basket_capacity"):
+        twin.make_vector("warehouse-a", num_envs=1, basket_capacity=2)
 
 
 def test_pass_fails_when_the_turtlebot_is_still_arriving():

@@ -46,7 +46,10 @@ advances (it sees the TurtleBots as moved this tick); the humans advance.
   got the tool it needs next and the basket holds one of that type, one tool
   leaves the basket: ``delivery`` reward, plus ``late_delivery_penalty`` when
   the human's sub-task time has already run out (it is waiting).  Wrong tools
-  stay in the basket.  Baskets have no capacity limit.
+  stay in the basket.  Baskets have no capacity limit (the reference's), unless
+  the ``basket_capacity`` option sets one: a pass starting into a basket that
+  holds that many tools fails (the twin's 7 cm basket loses tools from piles of
+  four or five, benchmarks/RESULTS.md).
 * Humans: each tick the current sub-task's time runs down; when it has run out
   and the needed tool was obtained, the human starts the next sub-task.
 * The episode ends (terminated) on the tick every human has received its last
@@ -118,10 +121,11 @@ import numpy as np
 
 from twin.calibration import Calibration, StaleCalibrationWarning
 from twin.core import FAILED, RUNNING, SUCCEEDED, TIMED_OUT, Domain
+from twin.registry import OptionError
 from twin.scenario import Fields, Scenario, ScenarioFileError
 
 VERSION = 1
-OPTIONS: dict[str, type] = {"calibration": str}
+OPTIONS: dict[str, type] = {"calibration": str, "basket_capacity": int}
 PHYSICS_MODULE = "twin.domains.warehouse_twin"  # fidelity="physics" (twin/domains/warehouse_twin.py)
 
 NONE = -1  # "never reached a waypoint"
@@ -152,6 +156,7 @@ class Warehouse(Domain):
         horizon: int,
         layout: dict | None = None,
         calibration: Calibration | None = None,
+        basket_capacity: int | None = None,
     ) -> None:
         super().__init__()
         self.map_size = map_size
@@ -166,6 +171,7 @@ class Warehouse(Domain):
         self.speed = speed
         self.go_tool_wait = go_tool_wait
         self.staging_capacity = staging_capacity
+        self.basket_capacity = basket_capacity
         self.rewards = dict(rewards)
         self._r_step = rewards["step"]
         self._r_delivery = rewards["delivery"]
@@ -298,7 +304,7 @@ class Warehouse(Domain):
                     self.f_left = draw(self.rng)
                 self.f_cost = self.f_left
                 if self.pass_offset <= a < self.search_offset:
-                    self.f_failed = not self._waiting(a - self.pass_offset)
+                    self.f_failed = not self._waiting(a - self.pass_offset) or self._basket_full(a - self.pass_offset)
             self.f_left -= 1
             if self.f_left <= 0:
                 reward += self._complete(a)
@@ -338,6 +344,10 @@ class Warehouse(Domain):
     def _waiting(self, i: int) -> bool:
         """TurtleBot i is on Go-Tool at its table spot and has waited at least one tick."""
         return self.tb_act[i] == self.go_tool and self.tb_wp[i] == self.table_index and self.tb_waited[i] >= 1
+
+    def _basket_full(self, i: int) -> bool:
+        """With the ``basket_capacity`` option: TurtleBot i's basket holds as many tools as it can carry."""
+        return self.basket_capacity is not None and sum(self.basket[i]) >= self.basket_capacity
 
     def _complete(self, a: int) -> float:
         """End the Fetch's macro-action ``a``; return its reward."""
@@ -557,7 +567,10 @@ def build(scenario: Scenario, options: dict) -> Warehouse:
     calibration = Calibration.load(path) if path else None
     if calibration is not None:
         _warn_if_stale(calibration, path)
-    return Warehouse(**parameters(scenario), calibration=calibration)
+    capacity = options.get("basket_capacity")
+    if capacity is not None and capacity < 1:
+        raise OptionError(f"option 'basket_capacity' must be at least 1 tool, got {capacity}")
+    return Warehouse(**parameters(scenario), calibration=calibration, basket_capacity=capacity)
 
 
 def options_digest(options: dict) -> str:

@@ -80,6 +80,9 @@ def params_from(domain: Warehouse, horizon: int) -> Params:
     if d.calibration is not None:
         raise OptionError("the Warehouse kernel runs the nominal durations only; a warehouse with the "
                           "'calibration' option runs with twin.make")
+    if d.basket_capacity is not None:
+        raise OptionError("the Warehouse kernel has baskets without a capacity; a warehouse with the "
+                          "'basket_capacity' option runs with twin.make")
     return Params(
         n_tbs=d.n_tbs, n_humans=d.n_humans, n_types=d.n_types, staging_capacity=d.staging_capacity,
         per_type=d.per_type, speed=d.speed, go_tool_wait=d.go_tool_wait, go_tool=d.go_tool, go_tr=d.go_tr,
