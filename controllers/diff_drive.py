@@ -170,6 +170,12 @@ class DiffDriveTracker(Controller):
         self._w = min(self._w + dw, max(self._w - dw, w))
         self.base.command(self._v, self._w)
 
+    def pause(self) -> None:
+        """Stand for this tick without giving up the path (giving way): not stepped, its stuck clock stands too,
+        and it drives off again from rest."""
+        self.base.stop()
+        self._v = self._w = 0.0
+
     def drive(self, v: float, w: float) -> None:
         """Direct velocity command (through the same ramps), for tests and teleoperation."""
         self._drive(v, w)

@@ -206,7 +206,10 @@ class Planner2D:
 
 
 class Navigator(Controller):
-    """Go to a point: plan with OMPL, follow with the diff-drive tracker."""
+    """Go to a point: plan with OMPL, follow with the diff-drive tracker; give way to robots driving just ahead,
+    and plan again around robots that have come to stand on the way."""
+
+    max_give_way_seconds = 4.0  # s a robot stands for another at most, before it drives on regardless
 
     def __init__(
         self,
@@ -216,12 +219,20 @@ class Navigator(Controller):
         others: Callable[[], Sequence[tuple[float, float, float]]] | None = None,
         margin: float = 0.03,
         seed: int = 0,
+        stops: Callable[[], Sequence[tuple[float, float, float]]] | None = None,
+        give_way: Callable[[], bool] | None = None,
     ) -> None:
         super().__init__(sim)
         self.base = base
         self.planner = Planner2D(grid, base.params.radius, margin)
         self.tracker = DiffDriveTracker(sim, base)
         self.others = others or (lambda: ())
+        # other robots on the way: where they stand or are about to stop (driven around), and whether one is
+        # driving just ahead that this robot stands for (see WarehouseTeam.give_way)
+        self.stops = stops or (lambda: ())
+        self.give_way = give_way or (lambda: False)
+        self.max_give_way_ticks = max(1, round(self.max_give_way_seconds / sim.control_dt))
+        self.giving_way = False
         self.seed = seed
         self.path: list[tuple[float, float]] | None = None
 
@@ -241,6 +252,8 @@ class Navigator(Controller):
             return self.fail(self.planner.last_reason)
         self._goal_xy, self._tolerance = (gx, gy), tol
         self._replanned_for: list[tuple[float, float]] = []
+        self._gave_way = 0  # ticks this robot has stood for the others on end
+        self.giving_way = False
         self.tracker.start(PathGoal(tuple(self.path), tolerance=tol), self.budget)
         return None
 
@@ -270,12 +283,22 @@ class Navigator(Controller):
         return False
 
     def _step(self) -> Status:
+        wants = self.give_way()
+        self.giving_way = wants and self._gave_way < self.max_give_way_ticks
+        if self.giving_way:
+            self._gave_way += 1
+            self.tracker.pause()
+            return Status.RUNNING
+        if not wants:
+            self._gave_way = 0
+        self.replan_around(self.stops())
         status = self.tracker.step()
         if status is Status.FAILED:
             self.reason = self.tracker.reason
         return status
 
     def _stop(self) -> None:
+        self.giving_way = False
         if self.tracker.status is Status.RUNNING:
             self.tracker.cancel()
         self.base.stop()

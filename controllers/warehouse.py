@@ -52,13 +52,14 @@ class WarehouseLayout:
 
 
 BERTH_REACH = 0.8  # m: how far beside an occupied waypoint a TurtleBot may stop instead
+GIVE_WAY_DISTANCE = 0.8  # m between the centres of two TurtleBots below which one stands for the other
+AHEAD = 0.5  # cos 60 degrees: a robot within 60 degrees of one's heading is ahead of it
 PASS_SPEED = 1.6  # the arm's Cartesian speeds in a pass, relative to the manipulator's: a pass fits its 4 ticks
 
 
 # -- macro-action controllers -------------------------------------------------------------------
 
 import math  # noqa: E402
-from collections.abc import Callable  # noqa: E402
 
 import numpy as np  # noqa: E402
 
@@ -98,10 +99,9 @@ class GoTool(Controller):
     TurtleBot stays while the gripper leaves its basket.
     """
 
-    def __init__(self, sim: Sim, nav: Navigator, bot: MobileBase,
-                 stops: Callable[[], list[tuple[float, float, float]]]) -> None:
+    def __init__(self, sim: Sim, nav: Navigator, bot: MobileBase) -> None:
         super().__init__(sim)
-        self.nav, self.bot, self.stops = nav, bot, stops
+        self.nav, self.bot = nav, bot
         self.waiting = False
         self.kept = False
 
@@ -123,9 +123,6 @@ class GoTool(Controller):
 
     def _step(self) -> Status:
         if not self.waiting:
-            # a TurtleBot that has since come to stop on the way (at its hand-over spot: warehouse-single's lie
-            # 0.48 m apart) is driven around, not pushed off it
-            self.nav.replan_around(self.stops())
             status = self.nav.step()
             if status is Status.SUCCEEDED:
                 self.waiting = True
@@ -207,9 +204,10 @@ class WarehouseTeam:
         for i, bot in enumerate(bots):
             others = [b for b in bots if b is not bot]
             nav = Navigator(sim, bot, layout.map, others=lambda o=others: [(*b.pose()[:2], b.params.radius) for b in o],
-                            seed=seed * 1000 + i * 100)
+                            seed=seed * 1000 + i * 100, stops=lambda i=i: self.stops(i),
+                            give_way=lambda i=i: self.give_way(i))
             self.navs.append(nav)
-        self.go_tools = [GoTool(sim, nav, bot, lambda i=i: self.stops(i)) for i, (nav, bot) in enumerate(zip(self.navs, bots))]
+        self.go_tools = [GoTool(sim, nav, bot) for nav, bot in zip(self.navs, bots)]
         self.controllers: list[Controller | None] = [None] * (m + 1)
         self.actions = [-1] * (m + 1)
         self.staged: list[tuple[ToolInfo, int]] = []  # (tool, slot), first staged first
@@ -267,16 +265,40 @@ class WarehouseTeam:
         return (go.status is Status.RUNNING and go.waited >= 1) or go.status is Status.TIMED_OUT
 
     def stops(self, i: int, near: float = 0.6) -> list[tuple[float, float, float]]:
-        """Where the other TurtleBots stand or are about to stop: the goals of those within ``near`` of
-        theirs, as discs (x, y, radius)."""
+        """Where the other TurtleBots stand or are about to stop, as discs (x, y, radius): the goals of those
+        within ``near`` of theirs (a TurtleBot that has since come to stop at its hand-over spot — warehouse-single's
+        lie 0.48 m apart — is driven around, not pushed off it), and where those giving way stand."""
         out = []
         for j, bot in enumerate(self.bots):
             goal = self.goals[j]
-            if j != i and goal is not None:
-                x, y, _ = bot.pose()
-                if math.dist((x, y), goal) < near:
-                    out.append((goal[0], goal[1], bot.params.radius))
+            if j == i:
+                continue
+            x, y, _ = bot.pose()
+            if goal is not None and math.dist((x, y), goal) < near:
+                out.append((goal[0], goal[1], bot.params.radius))
+            elif self.navs[j].giving_way:
+                out.append((x, y, bot.params.radius))
         return out
+
+    def give_way(self, i: int) -> bool:
+        """Whether TurtleBot i stands this tick for another driving within ``GIVE_WAY_DISTANCE`` ahead of it: a
+        follower stands for the robot in front, and of two driving at each other the higher index stands (the
+        other then plans around it, :meth:`stops`)."""
+        x, y, th = self.bots[i].pose()
+        for j, other in enumerate(self.bots):
+            if j == i or not self._driving(j):
+                continue
+            ox, oy, oth = other.pose()
+            if math.dist((x, y), (ox, oy)) > GIVE_WAY_DISTANCE or not _ahead(th, ox - x, oy - y):
+                continue
+            if j > i and _ahead(oth, x - ox, y - oy):
+                continue  # head-on: the lower index has the way
+            return True
+        return False
+
+    def _driving(self, j: int) -> bool:
+        nav = self.navs[j]
+        return nav.status is Status.RUNNING and not nav.giving_way and self.controllers[j] in (nav, self.go_tools[j])
 
     def at_spot(self, i: int, tol: float = 0.12) -> bool:
         x, y, _ = self.bots[i].pose()
@@ -494,6 +516,11 @@ class WarehouseTeam:
     def reason(self, agent: int) -> str:
         c = self.controllers[agent]
         return "" if c is None else c.reason
+
+
+def _ahead(heading: float, dx: float, dy: float) -> bool:
+    """Whether the offset (dx, dy) lies ahead of a robot facing ``heading``."""
+    return math.cos(heading) * dx + math.sin(heading) * dy > AHEAD * math.hypot(dx, dy)
 
 
 class _ArmMacro(Controller):

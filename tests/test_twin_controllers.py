@@ -321,3 +321,31 @@ def test_navigation_plans_around_a_robot_that_stopped_on_its_path(arena_a):
             assert math.dist((ax + t * (bx - ax), ay + t * (by - ay)), blocker[:2]) >= need - 0.03
     assert not nav.replan_around([blocker])  # once per place a robot stands
     nav.cancel()
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_two_turtlebots_driving_at_each_other_pass_without_touching(seed):
+    """One drives from the wait spot to workshop 0 while the other drives back along the same line: one stands
+    for the other (the higher index), which plans around it.  Without giving way planner seed 1 left both stuck
+    against each other and seed 2 had them touch."""
+    a = arena.build("warehouse-a")
+    lay, bots = a.layout, a.turtlebots
+    (wx, wy), (hx, hy) = lay.wait_spot, lay.workshops[0]
+    bots[0].set_pose(wx, wy, math.atan2(hy - wy, hx - wx))
+    bots[1].set_pose(hx, hy, math.atan2(wy - hy, wx - hx))
+    a.sim.forward()
+    team = a.team(seed=seed)
+    team.start(0, 0)              # Go-W0
+    team.start(1, team.n_humans)  # Go-TR
+    m, d = a.model, a.data
+    trees = {int(m.body_treeid[bot.root]) for bot in bots}
+    gave_way = touching = 0
+    for _ in range(400):
+        if team.status(0) is not Status.RUNNING and team.status(1) is not Status.RUNNING:
+            break
+        team.tick()
+        gave_way += team.navs[1].giving_way
+        touching += any({int(m.body_treeid[m.geom_bodyid[g1]]), int(m.body_treeid[m.geom_bodyid[g2]])} == trees
+                        for g1, g2 in zip(d.contact.geom1[:d.ncon], d.contact.geom2[:d.ncon]))
+    assert team.status(0) is Status.SUCCEEDED and team.status(1) is Status.SUCCEEDED, (team.reason(0), team.reason(1))
+    assert gave_way > 0 and touching == 0
