@@ -20,7 +20,8 @@ the number of tools staged when the macro-action starts and, for a pass, by the
 number of tools already in the receiving basket (``per_slot`` → ``per_staged``
 → ``per_load``): the slot decides how far the arm reaches — a pass from slot 1,
 on TurtleBot 1's side, to TurtleBot 0 takes 7–8 ticks against 4 from slot 0 —
-and a pass onto a pile lowers the tool onto it more slowly; the abstract domain
+and the load is recorded should a pile change a pass (it did not, up to two
+tools, on the TurtleBot 2: benchmarks/RESULTS.md); the abstract domain
 books the same slots and baskets
 (:meth:`twin.domains.warehouse.Warehouse.staging_key`).  The abstract domain
 draws from the most specific entry observed and falls back to the less

@@ -413,8 +413,9 @@ class Warehouse(Domain):
         A pass hands over the first staged tool, from its slot; a search that
         can succeed places its tool into :meth:`free_slot`.  On the twin the
         slot decides how far the arm reaches (slot 1 lies on TurtleBot 1's
-        side) and a pass onto a pile lowers the tool more slowly, so
-        calibrated durations are drawn per key."""
+        side), so calibrated durations are drawn per key; the receiving basket's
+        load is kept in the key too, should a twin's passes depend on it (the
+        TurtleBot 2's do not up to two tools: benchmarks/RESULTS.md)."""
         staged = len(self.staged)
         if self.pass_offset <= a < self.search_offset:
             return (self.staged_slots[0], staged, sum(self.basket[a - self.pass_offset])) if staged else None
