@@ -553,6 +553,8 @@ class Manipulator(Controller):
     angular_speed = 1.5  # rad/s
     min_segment = 0.3  # s
     settle = 1.0  # s allowed after a segment's nominal end
+    settle_more = 2.0  # s more while the IK and the arm still close in on the segment's end (see _closing_in)
+    closing_step = 0.005  # m
     tolerance = 0.006  # m, end-effector position at a waypoint
     approach = 0.08  # m above grasp and place poses
     retract = 0.15  # m up after a release
@@ -748,18 +750,34 @@ class Manipulator(Controller):
             self.segment = None
             return True
         if seg["t"] > seg["T"] + self.settle:
-            r_ee = self.arm.ee_rotation()
             p_ik, _ = self.ik.ee()
+            ik_err = float(np.linalg.norm(p_ik - seg["p1"]))
+            if (ik_err > tol or err > 3 * tol) and self._closing_in(seg, max(ik_err, err)):
+                return None
+            r_ee = self.arm.ee_rotation()
             self.segment = None
             self.ref = (p_ee, _quat(r_ee))
-            if np.linalg.norm(p_ik - seg["p1"]) > tol:
-                return self._abort(f"{what}: the IK cannot reach {_point(seg['p1'])} "
-                                   f"(IK error {np.linalg.norm(p_ik - seg['p1']) * 1000:.0f} mm)")
+            if ik_err > tol:
+                return self._abort(f"{what}: the IK cannot reach {_point(seg['p1'])} (IK error {ik_err * 1000:.0f} mm)")
             if err > 3 * tol:
                 return self._abort(f"{what}: the arm did not get to {_point(seg['p1'])} "
                                    f"(error {err * 1000:.0f} mm)")
             return True  # close enough after settling
         return None
+
+    def _closing_in(self, seg: dict, error: float) -> bool:
+        """Whether a segment whose settling time is up still gets time: the IK and the arm close in on its end.
+
+        A long sweep can outrun slow joints (the Fetch's base yaw turns at 0.6 rad/s; a sweep past the
+        shoulder's limit turns the wrist a whole turn): the IK, then the arm, lag the reference and are
+        still getting nearer when the settling time ends.  The segment goes on while ``error`` (the larger
+        of the two) falls by ``closing_step`` every two IK ticks, for at most ``settle_more``."""
+        last_t, last_err = seg.setdefault("closing", (seg["t"], error))
+        if error < last_err - self.closing_step:
+            seg["closing"] = (seg["t"], error)
+            last_t = seg["t"]
+        return (seg["t"] - last_t <= 2 * self.ik_every * self.sim.control_dt
+                and seg["t"] <= seg["T"] + self.settle + self.settle_more)
 
     def _phase_home(self):
         if self.segment is None:

@@ -74,3 +74,18 @@ def test_the_servo_works_out_gravity_at_the_ik_rate(arena_a):
     assert man.status is Status.SUCCEEDED
     steps = list(range(1, man.ticks + 1, man.ik_every))  # the first tick, then the one after each IK step
     assert ticks_worked_out in (steps, steps + [man.ticks])  # (+ the hold on ending, when it falls due then)
+
+
+def test_a_sweep_that_outruns_the_slow_joints_gets_time_to_arrive():
+    """warehouse-e, seed 29: the Fetch passes to a TurtleBot behind its base, a sweep past the shoulder's
+    limit that the base yaw (0.6 rad/s) and a wrist turn lag.  Before, every such pass ended "the IK cannot
+    reach" at the end of its settling time while the IK was still closing in, and the episode never finished."""
+    import twin
+    from twin.domains.warehouse import scripted_policy
+    from twin.rollout import run_episode
+
+    env = twin.make("warehouse-e", fidelity="physics")
+    result = run_episode(env, scripted_policy(env.domain), seed=29)
+    team = env.domain.team
+    assert result.success, team.manip.log[-3:]
+    assert not [line for line in team.log + team.manip.log if "cannot reach" in line or "did not get to" in line]
