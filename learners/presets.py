@@ -80,7 +80,7 @@ def preset(learner: str, name: str) -> Preset:
 
 
 # Options that change how a scenario runs, not which task it is: a preset written for the task still applies.
-RUN_OPTIONS = frozenset({"horizon", "calibration", "basket_capacity", "mobile", "arm", "timestep"})
+RUN_OPTIONS = frozenset({"horizon", "calibration", "calibration_min_count", "basket_capacity", "mobile", "arm", "timestep"})
 
 
 def matching_preset(learner: str, scenario: str, options: dict[str, Any]) -> Preset | None:

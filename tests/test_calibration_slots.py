@@ -126,6 +126,27 @@ def test_a_macro_action_draws_its_slots_entry(tmp_path):
     assert searches[(0, 0)] == {6} and searches[(1, 1)] == {8}
 
 
+@pytest.mark.parametrize("min_count, expected", [
+    (1, {(1, 1, 1): 11, (0, 2, 0): 4, "Pass-to-M1": 5}),   # the most specific entry observed, however rarely
+    (2, {(1, 1, 1): 9, (0, 2, 0): 3, "Pass-to-M1": 3}),    # (1, 1) has 3 samples, slot 0 two; M1's own one is too few
+    (7, {(1, 1, 1): 3, (0, 2, 0): 3, "Pass-to-M1": 3}),    # nothing below the family (7 samples) has seven
+])
+def test_a_minimum_count_falls_back_to_the_coarser_entry(tmp_path, min_count, expected):
+    env = twin.make("warehouse-c", calibration=_slot_calibration(tmp_path), calibration_min_count=min_count)
+    d = env.domain
+    to_0, to_1 = d.pass_offset, d.pass_offset + 1
+    ticks = {key: d._draw(to_0, key)[0](d.rng) for key in [(1, 1, 1), (0, 2, 0)]}
+    ticks["Pass-to-M1"] = d._draw(to_1, (0, 1, 0))[0](d.rng)
+    assert ticks == expected
+
+
+def test_a_minimum_count_needs_a_calibration_and_a_positive_count(tmp_path):
+    with pytest.raises(registry.OptionError, match="calibration_min_count.*needs option 'calibration'"):
+        twin.make("warehouse-c", calibration_min_count=3)
+    with pytest.raises(registry.OptionError, match="at least 1 sample"):
+        twin.make("warehouse-c", calibration=_slot_calibration(tmp_path), calibration_min_count=0)
+
+
 def test_piling_turtlebots_leave_the_table_with_three_tools():
     env = twin.make("warehouse-c")
     d = env.domain

@@ -24,9 +24,9 @@ and the load is recorded should a pile change a pass (it did not, up to two
 tools, on the TurtleBot 2: benchmarks/RESULTS.md); the abstract domain
 books the same slots and baskets
 (:meth:`twin.domains.warehouse.Warehouse.staging_key`).  The abstract domain
-draws from the most specific entry observed and falls back to the less
-specific ones, then to the family's pooled entry (files written before a split
-existed).
+draws from the most specific entry observed (at least ``calibration_min_count``
+times, an option) and falls back to the less specific ones, then to the family's
+pooled entry (files written before a split existed).
 
 Policies: ``scripted`` (the scenario's scripted team), ``stocked`` (the same
 team with a Fetch that searches whenever a slot is free, so passes also start
@@ -119,10 +119,13 @@ class Calibration:
     speed: float | None  # metres per tick
     meta: dict = field(default_factory=dict)
 
-    def entry(self, name: str, *key: int | None) -> dict | None:
+    def entry(self, name: str, *key: int | None, min_count: int = 1) -> dict | None:
         """The statistics ``name`` is drawn from with staging ``key`` (slot, tools staged, tools in the receiving
-        basket: a prefix of it, or none), the most specific observed of: its entry for the whole key, for
-        shorter prefixes of it, its own, its family's; ``None`` if never observed."""
+        basket: a prefix of it, or none), the most specific observed at least ``min_count`` times of: its entry
+        for the whole key, for shorter prefixes of it, its own; else its family's; ``None`` if never observed.
+
+        A rare key's few samples are its whole distribution; ``min_count`` trades that specificity for the
+        spread of the coarser entry that holds it."""
         pooled = self.macro_actions.get(family(name))
         if not pooled:
             return None
@@ -133,22 +136,22 @@ class Calibration:
                 break
             node = node.get(split, {}).get(str(part)) or {}
             chain.append(node)
-        for candidate in [*reversed(chain), pooled]:
-            if candidate and candidate["count"]:
+        for candidate in reversed(chain):
+            if candidate and candidate["count"] >= min_count:
                 return candidate
-        return None
+        return pooled if pooled["count"] else None
 
-    def duration_sampler(self, name: str, *key: int | None):
+    def duration_sampler(self, name: str, *key: int | None, min_count: int = 1):
         """``rng -> ticks`` drawing from :meth:`entry`'s histogram, or ``None`` if it was never observed."""
-        entry = self.entry(name, *key)
+        entry = self.entry(name, *key, min_count=min_count)
         if entry is None:
             return None
         hist = entry["duration"]["histogram"]
         ticks, counts = list(hist["ticks"]), list(hist["counts"])
         return lambda rng: rng.choices(ticks, weights=counts)[0]
 
-    def success_rate(self, name: str, *key: int | None) -> float:
-        entry = self.entry(name, *key)
+    def success_rate(self, name: str, *key: int | None, min_count: int = 1) -> float:
+        entry = self.entry(name, *key, min_count=min_count)
         return float(entry["success_rate"]) if entry else 1.0
 
     def twin_version_now(self) -> str | None:

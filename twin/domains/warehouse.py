@@ -86,7 +86,8 @@ pass, number of tools already in the receiving basket (``Pass-to-M0`` from
 slot 1, on TurtleBot 1's side, with one tool staged, onto an empty basket:
 :meth:`Warehouse.staging_key`), falling back to the less specific entries,
 then to the macro-action's over every slot and to its family's, for keys
-never observed and older files; and one that would succeed here fails with the twin's failure rate
+never observed (or, with ``calibration_min_count=N``, observed fewer than N
+times) and older files; and one that would succeed here fails with the twin's failure rate
 (a fumbled pass costs ``failed_pass`` and keeps the tool staged; a fumbled
 search stages nothing) — all drawn from the domain's rng.  Wait-M and Go-Tool's
 wait keep their nominal ticks.  Without the option nothing is drawn and the
@@ -125,7 +126,7 @@ from twin.registry import OptionError
 from twin.scenario import Fields, Scenario, ScenarioFileError
 
 VERSION = 1
-OPTIONS: dict[str, type] = {"calibration": str, "basket_capacity": int}
+OPTIONS: dict[str, type] = {"calibration": str, "calibration_min_count": int, "basket_capacity": int}
 PHYSICS_MODULE = "twin.domains.warehouse_twin"  # fidelity="physics" (twin/domains/warehouse_twin.py)
 
 NONE = -1  # "never reached a waypoint"
@@ -156,6 +157,7 @@ class Warehouse(Domain):
         horizon: int,
         layout: dict | None = None,
         calibration: Calibration | None = None,
+        calibration_min_count: int = 1,
         basket_capacity: int | None = None,
     ) -> None:
         super().__init__()
@@ -200,6 +202,7 @@ class Warehouse(Domain):
         )
         self.action_names = (tb_actions,) * m + (fetch_actions,)
         self.calibration = calibration
+        self.calibration_min_count = calibration_min_count
         self._draws = None  # with a calibration: per Fetch macro-action, per staging key, (duration draw, success)
         self._f_success = None  # the success rate drawn for the Fetch's running macro-action
         if calibration is not None:
@@ -393,9 +396,10 @@ class Warehouse(Domain):
         draws = self._draws[a]
         if key not in draws:
             name = self.action_names[self.fetch][a]
-            drawn = self.calibration.duration_sampler(name, *(key or ())) if a else None
+            at_least = self.calibration_min_count
+            drawn = self.calibration.duration_sampler(name, *(key or ()), min_count=at_least) if a else None
             draws[key] = (drawn or (lambda rng, c=self.fetch_costs[a]: c),
-                          self.calibration.success_rate(name, *(key or ())) if a else 1.0)
+                          self.calibration.success_rate(name, *(key or ()), min_count=at_least) if a else 1.0)
         return draws[key]
 
     def _fumbled(self) -> bool:
@@ -571,7 +575,13 @@ def build(scenario: Scenario, options: dict) -> Warehouse:
     capacity = options.get("basket_capacity")
     if capacity is not None and capacity < 1:
         raise OptionError(f"option 'basket_capacity' must be at least 1 tool, got {capacity}")
-    return Warehouse(**parameters(scenario), calibration=calibration, basket_capacity=capacity)
+    min_count = options.get("calibration_min_count")
+    if min_count is not None and calibration is None:
+        raise OptionError("option 'calibration_min_count' needs option 'calibration' (a file written by twin calibrate)")
+    if min_count is not None and min_count < 1:
+        raise OptionError(f"option 'calibration_min_count' must be at least 1 sample, got {min_count}")
+    return Warehouse(**parameters(scenario), calibration=calibration, calibration_min_count=min_count or 1,
+                     basket_capacity=capacity)
 
 
 def options_digest(options: dict) -> str:
