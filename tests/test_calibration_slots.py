@@ -8,7 +8,7 @@ import pytest
 
 import twin
 from twin import registry
-from twin.calibration import CalibrationError
+from twin.calibration import Calibration, CalibrationError
 from twin.core import RUNNING, SUCCEEDED
 from twin.domains.warehouse import piling_policy, scripted_policy, stocked_policy
 
@@ -101,8 +101,8 @@ def _expected_pass_ticks(name: str, key: tuple[int, int, int]) -> int:
     return 12 if staged == 2 else 11 if load == 1 else 9  # a load never observed falls back to its staged entry
 
 
-def test_a_macro_action_draws_its_slots_entry(tmp_path):
-    env = twin.make("warehouse-c", calibration=_slot_calibration(tmp_path))
+def _durations_seen(env) -> dict[tuple[str, tuple[int, ...]], set[int]]:
+    """The Fetch's macro-action durations by (name, staging key) over stocked and piling teams' episodes."""
     d = env.domain
     seen = {}
     for seed, make_policy in [(0, stocked_policy), (1, stocked_policy), (2, stocked_policy),
@@ -117,6 +117,11 @@ def test_a_macro_action_draws_its_slots_entry(tmp_path):
             decision = env.step_decision(actions)
             if decision.ready[d.fetch] and not decision.done and key is not None:
                 seen.setdefault((name, key), set()).add(decision.agent_duration[d.fetch])
+    return seen
+
+
+def test_a_macro_action_draws_its_slots_entry(tmp_path):
+    seen = _durations_seen(twin.make("warehouse-c", calibration=_slot_calibration(tmp_path)))
     passes = {k: v for k, v in seen.items() if k[0].startswith("Pass")}
     to_0 = {key for name, key in passes if name == "Pass-to-M0"}
     assert {(0, 1), (0, 2), (1, 1)} <= {key[:2] for key in to_0}
@@ -127,17 +132,24 @@ def test_a_macro_action_draws_its_slots_entry(tmp_path):
 
 
 @pytest.mark.parametrize("min_count, expected", [
-    (1, {(1, 1, 1): 11, (0, 2, 0): 4, "Pass-to-M1": 5}),   # the most specific entry observed, however rarely
-    (2, {(1, 1, 1): 9, (0, 2, 0): 3, "Pass-to-M1": 3}),    # (1, 1) has 3 samples, slot 0 two; M1's own one is too few
-    (7, {(1, 1, 1): 3, (0, 2, 0): 3, "Pass-to-M1": 3}),    # nothing below the family (7 samples) has seven
+    (1, {(1, 1, 1): [11], (0, 2, 0): [4], "Pass-to-M1": [5]}),  # the most specific entry observed, however rarely
+    (2, {(1, 1, 1): [9], (0, 2, 0): [3], "Pass-to-M1": [3]}),   # (1, 1) has 3 samples, slot 0 two; M1 one: too few
+    (7, {(1, 1, 1): [3], (0, 2, 0): [3], "Pass-to-M1": [3]}),   # nothing below the family (7 samples) has seven
 ])
 def test_a_minimum_count_falls_back_to_the_coarser_entry(tmp_path, min_count, expected):
-    env = twin.make("warehouse-c", calibration=_slot_calibration(tmp_path), calibration_min_count=min_count)
-    d = env.domain
-    to_0, to_1 = d.pass_offset, d.pass_offset + 1
-    ticks = {key: d._draw(to_0, key)[0](d.rng) for key in [(1, 1, 1), (0, 2, 0)]}
-    ticks["Pass-to-M1"] = d._draw(to_1, (0, 1, 0))[0](d.rng)
-    assert ticks == expected
+    calibration = Calibration.load(_slot_calibration(tmp_path))
+
+    def ticks(name: str, key: tuple[int, ...]) -> list[int]:
+        return calibration.entry(name, *key, min_count=min_count)["duration"]["histogram"]["ticks"]
+
+    assert {key: ticks("Pass-to-M0", key) for key in [(1, 1, 1), (0, 2, 0)]} | {
+        "Pass-to-M1": ticks("Pass-to-M1", (0, 1, 0))} == expected
+
+
+def test_the_abstract_domain_draws_with_the_minimum_count(tmp_path):
+    env = twin.make("warehouse-c", calibration=_slot_calibration(tmp_path), calibration_min_count=2)
+    to_1 = {ticks for (name, _), durations in _durations_seen(env).items() if name == "Pass-to-M1" for ticks in durations}
+    assert to_1 == {3}  # the family's 3 ticks, not Pass-to-M1's own single sample of 5
 
 
 def test_a_minimum_count_needs_a_calibration_and_a_positive_count(tmp_path):
