@@ -23,6 +23,7 @@ and the whole table is written to ``--table``.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import statistics
 import sys
@@ -99,6 +100,10 @@ def trained_run(scenario: str, learner: str, run_dir: Path, args: argparse.Names
 def transfer_row(scenario: str, learner: str, ckpt: Path, args: argparse.Namespace) -> str:
     """Greedy episodes of one checkpoint on its training scenario and on the twin, same seeds."""
     policy = load_policy(ckpt, fidelity="physics", force=args.force)
+    budget = json.loads((ckpt.parent / "config.json").read_text())["run"]["episodes"]
+    if policy.episodes < budget:  # a reused checkpoint of a run stopped early (the row says how far it got)
+        print(f"{scenario} {learner}: {ckpt} is an unfinished run ({policy.episodes} of {budget} episodes); "
+              f"evaluating it as it is (--resume continues it first)", flush=True)
     seeds = [episode_seed(args.seed, TRANSFER_STREAM, j) for j in range(args.eval_episodes)]
     slots = min(args.envs, len(seeds))
     abstract = Fidelity.of(run_episodes([policy.make_trained_env() for _ in range(slots)], policy.controller,
