@@ -100,7 +100,8 @@ def trained_run(scenario: str, learner: str, run_dir: Path, args: argparse.Names
 def transfer_row(scenario: str, learner: str, ckpt: Path, args: argparse.Namespace) -> str:
     """Greedy episodes of one checkpoint on its training scenario and on the twin, same seeds."""
     policy = load_policy(ckpt, fidelity="physics", force=args.force)
-    budget = json.loads((ckpt.parent / "config.json").read_text())["run"]["episodes"]
+    config = ckpt.parent / "config.json"  # written by every training run beside its checkpoint
+    budget = json.loads(config.read_text())["run"]["episodes"] if config.is_file() else policy.episodes
     if policy.episodes < budget:  # a reused checkpoint of a run stopped early (the row says how far it got)
         print(f"{scenario} {learner}: {ckpt} is an unfinished run ({policy.episodes} of {budget} episodes); "
               f"evaluating it as it is (--resume continues it first)", flush=True)

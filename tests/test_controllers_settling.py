@@ -8,7 +8,10 @@ import pytest
 
 from controllers.manipulation import ArmIK, Manipulator, Reach, top_down
 from controllers.protocol import Status
+import twin
 from twin import arena, robots
+from twin.domains.warehouse import scripted_policy
+from twin.rollout import run_episode
 
 
 @pytest.fixture(scope="module")
@@ -80,10 +83,6 @@ def test_a_sweep_that_outruns_the_slow_joints_gets_time_to_arrive():
     """warehouse-e, seed 29: the Fetch passes to a TurtleBot behind its base, a sweep past the shoulder's
     limit that the base yaw (0.6 rad/s) and a wrist turn lag.  Before, every such pass ended "the IK cannot
     reach" at the end of its settling time while the IK was still closing in, and the episode never finished."""
-    import twin
-    from twin.domains.warehouse import scripted_policy
-    from twin.rollout import run_episode
-
     env = twin.make("warehouse-e", fidelity="physics")
     result = run_episode(env, scripted_policy(env.domain), seed=29)
     team = env.domain.team
