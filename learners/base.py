@@ -49,7 +49,8 @@ class Learner(Protocol):
     everything needed to continue bit for bit: networks, target networks,
     optimizers, and for off-policy learners the replay and its sampler.
     An optional static ``check_run(run_config)`` rejects run settings the
-    learner cannot work with.
+    learner cannot work with; an optional ``warm_up_episodes`` holds the
+    runner's ε at its start value until that many episodes are collected.
     """
 
     name: ClassVar[str]

@@ -8,6 +8,9 @@ Mac-Cen-Q only on the centralized experiences (Mac-JERTs), each ``Q_{theta_i}``
 only on the decentralized ones (Mac-CERTs), with MacDec-DDRQN's target
 ``r^c_i + gamma^tau_i Q_{theta_i^-}(h_i', [argmax_m' Q_phi(h', m' | m^undone)]_i)``.
 Training and target updates follow the decentralized environment's ticks.
+Episode counts (the run's length, warm-up, ε and hysteresis schedules) are the
+runner's, over both environments; the reference counts the decentralized
+environment's episodes only, so its presets give twice the thesis's counts.
 """
 
 from __future__ import annotations

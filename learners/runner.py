@@ -340,7 +340,12 @@ def train(setup: TrainSetup, out_dir: Path | str, resume: bool = False, progress
     learner = learner_class(setup.learner)(spec, setup.learner_config)
     snapshot = setup.snapshot(env)
     facts = checkpoint.scenario_facts(env, spec)
-    epsilon_at = LinearSchedule(run.epsilon_start, run.epsilon_end, run.epsilon_decay_episodes)
+    epsilon_schedule = LinearSchedule(run.epsilon_start, run.epsilon_end, run.epsilon_decay_episodes)
+    warm_up = getattr(learner, "warm_up_episodes", 0)
+
+    def epsilon_at(episodes: int) -> float:
+        """ε after ``episodes`` collected: it starts moving when the learner's warm-up (if any) is over."""
+        return epsilon_schedule(max(0, episodes - warm_up))
     eval_seeds = [episode_seed(setup.seed, EVAL_STREAM, j) for j in range(run.eval_episodes)]
 
     state = {"episodes": 0, "started": 0, "next_eval": 0, "rows": 0, "wall_time": 0.0, "pending_returns": []}

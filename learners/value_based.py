@@ -11,7 +11,9 @@ loss
     L = mean( max(beta * delta, delta)^2 ),  delta = y - Q(h, m)
 
 where ``beta`` < 1 is the hysteretic learning rate for negative TD errors
-(Dec-HDDRQN; ``beta`` = 1 is plain double DQN).  Target networks are copied
+(Dec-HDDRQN; ``beta`` = 1 is plain double DQN).  Training starts after
+``start_train_episodes`` (the warm-up); ε and ``beta`` count their linear
+schedules from its end, as the reference does.  Target networks are copied
 every ``target_update_every_ticks`` ticks.  Training happens between batches
 of episodes rather than between ticks (the reference interleaves it with
 acting), with the same number of gradient steps per collected tick.
@@ -49,7 +51,7 @@ class QConfig:
     start_train_episodes: int = 2
     hysteresis_start: float = 0.2          # beta for negative TD errors, linearly moving to ...
     hysteresis_end: float = 0.4
-    hysteresis_decay_episodes: int = 4000
+    hysteresis_decay_episodes: int = 4000  # counted from the end of the warm-up
     grad_clip_norm: float = 0.0
     mlp: list[int] = field(default_factory=lambda: [32, 32])
     gru: int = 32
@@ -265,6 +267,12 @@ class ValueBasedLearner:
         """What evaluation runs: the learner's acting controller unless a subclass says otherwise."""
         return self.controller
 
+    @property
+    def warm_up_episodes(self) -> int:
+        """Episodes collected before training starts.  As in the reference, ε (the runner's) and the hysteresis
+        β count their schedules from its end: the warm-up explores with ε = ``epsilon_start`` throughout."""
+        return self.config.start_train_episodes
+
     def _q_net(self, name: str, net: nn.Module, target: nn.Module) -> nn.Module:
         hard_update(target, net)
         target.requires_grad_(False)   # bootstrap values only: no autograd graph on target forwards
@@ -328,7 +336,7 @@ class ValueBasedLearner:
         stats: dict[str, float] = {}
         if n["episodes"] >= c.start_train_episodes and all(len(r) for r in self.replays.values()):
             n["untrained_ticks"] += ticks
-            beta = self.hysteresis(n["episodes"])
+            beta = self.hysteresis(n["episodes"] - c.start_train_episodes)
             while n["untrained_ticks"] >= c.train_every_ticks:
                 n["untrained_ticks"] -= c.train_every_ticks
                 stats = self.train_step(beta)

@@ -51,3 +51,24 @@ def test_q_learners_train_on_short_windows_of_macro_action_episodes(learner, tmp
     result = train(TrainSetup("box-pushing", {"grid": 4, "horizon": 20}, learner, run, config), tmp_path,
                    progress=False)
     assert result.finished and result.episodes == 12
+
+
+def test_q_learners_explore_fully_through_the_warm_up_and_start_their_schedules_after_it(tmp_path, monkeypatch):
+    """As in the reference: ε stays at its start and the hysteresis β starts at its first value when training
+    begins, both moving linearly from the end of the warm-up."""
+    from learners.mac_dec_q import MacDecQ
+
+    betas = []
+    step = MacDecQ.train_step
+    monkeypatch.setattr(MacDecQ, "train_step", lambda self, beta: betas.append(beta) or step(self, beta))
+    settings = {**preset("mac_dec_q", "quick").hyperparameters, "episodes": 8, "eval_every": 1, "eval_episodes": 1,
+                "epsilon_start": 1.0, "epsilon_end": 0.2, "epsilon_decay_episodes": 4, "start_train_episodes": 4,
+                "hysteresis_start": 0.2, "hysteresis_end": 0.6, "hysteresis_decay_episodes": 4,
+                "train_every_ticks": 1, "episodes_per_train": 1}
+    run, config = build_configs("mac_dec_q", settings)
+    train(TrainSetup("box-pushing", {"grid": 4, "horizon": 20}, "mac_dec_q", run, config), tmp_path, progress=False)
+    rows = (tmp_path / "log.csv").read_text().splitlines()[1:]
+    epsilon = {int(r.split(",")[0]): float(r.split(",")[4]) for r in rows}
+    assert [epsilon[k] for k in range(9)] == pytest.approx([1.0] * 5 + [0.8, 0.6, 0.4, 0.2])
+    assert betas[0] == pytest.approx(0.2) and betas[-1] == pytest.approx(0.2 + 0.4 * 4 / 4)
+    assert sorted(set(np.round(betas, 6))) == pytest.approx([0.2, 0.3, 0.4, 0.5, 0.6])
