@@ -13,6 +13,10 @@ one network forward per network (all slots' ready agents together).
 
 Modes: ``"explore"`` (the learner's behaviour policy with the current ε),
 ``"sample"`` (the learned policy without ε) and ``"greedy"`` (its argmax).
+A controller built with ``explore_with_history=False`` explores on the current
+macro-observation alone (its memory stays at the episode's start), as the
+reference's Q-learners do without ``--h_explore``; the other modes always
+carry the history.
 """
 
 from __future__ import annotations
@@ -74,9 +78,10 @@ class DecentralizedController:
     slot of the round; only ready agents' memories advance and only they choose.
     """
 
-    def __init__(self, nets: Sequence[RecurrentNet], head: PolicyHead) -> None:
+    def __init__(self, nets: Sequence[RecurrentNet], head: PolicyHead, explore_with_history: bool = True) -> None:
         self.nets = list(nets)
         self.head = head
+        self.explore_with_history = explore_with_history
         widest = max(net.n_out for net in self.nets)
         self.valid = np.arange(widest)[None, :] < np.array([net.n_out for net in self.nets])[:, None]  # (G, widest)
         self.all_valid = bool(self.valid.all())
@@ -98,7 +103,8 @@ class DecentralizedController:
                 x[g, r, :len(o)] = o
         scores, new_memory = self.step(x, memory[0][:, index])
         agent, row = np.nonzero(ready)                                      # agent-major, as drawn before
-        memory[0][agent, index[row]] = new_memory[agent, row]
+        if mode != "explore" or self.explore_with_history:
+            memory[0][agent, index[row]] = new_memory[agent, row]
         allowed = None if self.all_valid else self.valid[agent]
         actions[row, agent] = _choose(scores[agent, row], self.head, mode, epsilon, allowed, rng)
         return actions
@@ -126,10 +132,12 @@ def conditional_mask(ready: np.ndarray, macro: np.ndarray, n_actions: Sequence[i
 class CentralizedController:
     """One network over the joint macro-observation chooses the joint macro-action."""
 
-    def __init__(self, net: RecurrentNet, n_actions: Sequence[int], head: PolicyHead) -> None:
+    def __init__(self, net: RecurrentNet, n_actions: Sequence[int], head: PolicyHead,
+                 explore_with_history: bool = True) -> None:
         self.net = net
         self.n_actions = tuple(n_actions)
         self.head = head
+        self.explore_with_history = explore_with_history
 
     def initial_memory(self, slots: int) -> list[np.ndarray]:
         self.step = self.net.snapshot()
@@ -141,7 +149,9 @@ class CentralizedController:
     def act(self, memory, slots, decisions, mode, epsilon, rng) -> np.ndarray:
         x = np.stack([np.concatenate(d.obs) for d in decisions]).astype(np.float32)
         index = np.asarray(slots)
-        scores, memory[0][index] = self.step(x, memory[0][index])
+        scores, new_memory = self.step(x, memory[0][index])
+        if mode != "explore" or self.explore_with_history:
+            memory[0][index] = new_memory
         ready = np.array([d.ready for d in decisions], dtype=bool)
         allowed = conditional_mask(ready, _busy_actions(decisions), self.n_actions)
         joint = _choose(scores, self.head, mode, epsilon, allowed, rng)

@@ -73,7 +73,8 @@ class MacCenQ(ValueBasedLearner):
         n_in, n_joint = sum(spec.obs_sizes), math.prod(spec.n_actions)
         self.q_net = self._q_net("q", RecurrentNet(n_in, n_joint, config.mlp, config.gru),
                                  RecurrentNet(n_in, n_joint, config.mlp, config.gru))
-        self.controller = CentralizedController(self.q_net, spec.n_actions, greedy_head)
+        self.controller = CentralizedController(self.q_net, spec.n_actions, greedy_head,
+                                                config.explore_with_history)
 
     def train_step(self, beta: float) -> dict[str, float]:
         episodes, windows = self.sample()

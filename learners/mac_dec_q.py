@@ -31,7 +31,7 @@ class MacDecQ(ValueBasedLearner):
                         RecurrentNet(n_obs, n_act, config.mlp, config.gru))
             for i, (n_obs, n_act) in enumerate(zip(spec.obs_sizes, spec.n_actions))
         ]
-        self.controller = DecentralizedController(self.q_nets, greedy_head)
+        self.controller = DecentralizedController(self.q_nets, greedy_head, config.explore_with_history)
 
     def train_step(self, beta: float) -> dict[str, float]:
         episodes, windows = self.sample()

@@ -61,8 +61,9 @@ class MacDecDDRQN(ValueBasedLearner):
                         RecurrentNet(n_obs, n_act, config.mlp, config.gru))
             for i, (n_obs, n_act) in enumerate(zip(spec.obs_sizes, spec.n_actions))
         ]
-        self.decentralized = DecentralizedController(self.dec_q, greedy_head)
-        self.centralized = CentralizedController(self.cen_q, spec.n_actions, greedy_head)
+        self.decentralized = DecentralizedController(self.dec_q, greedy_head, config.explore_with_history)
+        self.centralized = CentralizedController(self.cen_q, spec.n_actions, greedy_head,
+                                                 config.explore_with_history)
         self.controller = self.centralized if getattr(config, "exploration", "dec") == "cen" else self.decentralized
 
     @property

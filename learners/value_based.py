@@ -53,6 +53,7 @@ class QConfig:
     hysteresis_end: float = 0.4
     hysteresis_decay_episodes: int = 4000  # counted from the end of the warm-up
     grad_clip_norm: float = 0.0
+    explore_with_history: bool = True      # the reference's --h_explore: exploration acts on the history too
     mlp: list[int] = field(default_factory=lambda: [32, 32])
     gru: int = 32
 

@@ -5,12 +5,14 @@ import pytest
 import torch
 
 import twin
-from learners.actors import CentralizedController, DecentralizedController, conditional_mask, softmax_head
+from learners.actors import (CentralizedController, DecentralizedController, conditional_mask, greedy_head,
+                             softmax_head)
 from learners.buffers import EpisodeRecorder, joint_observations, mac_certs, mac_iaicc, mac_jerts
 from learners.exploration import LinearSchedule, epsilon_soft_log_probs, epsilon_soft_probs, sample
 from learners.mac_cen_q import next_point_masks
 from learners.networks import RecurrentNet
 from learners.runner import run_episodes
+from learners.sources import as_slots
 from learners.targets import lambda_returns, n_step_returns
 from learners.value_based import EpisodeReplay, Window, sample_episodes, within
 from timed_domain import Timed, record
@@ -167,6 +169,37 @@ def test_acting_memory_follows_the_histories_the_learner_trains_on(centralized):
                 logits = net(torch.from_numpy(ep.obs[i][t.start])[None])[0]
                 assert logits.argmax(-1).tolist() == t.action.tolist()
 
+
+
+@pytest.mark.parametrize("centralized", [False, True])
+def test_exploring_without_history_acts_on_the_current_macro_observation_alone(centralized):
+    """The reference's Q-learners without --h_explore: every exploring choice is the network's on a one-step
+    history, and only greedy play moves the memory."""
+    torch.manual_seed(2)
+    if centralized:
+        net = RecurrentNet(10, 64)
+        controller = CentralizedController(net, (8, 8), greedy_head, explore_with_history=False)
+    else:
+        nets = [RecurrentNet(5, 8), RecurrentNet(5, 8)]
+        controller = DecentralizedController(nets, greedy_head, explore_with_history=False)
+    envs = [twin.make("box-pushing", grid=6), twin.make("box-pushing", grid=6)]
+    for ep in run_episodes(envs, controller, [3, 4], "explore", 0.0, np.random.default_rng(0)):
+        if centralized:
+            q = net(torch.from_numpy(joint_observations(ep)[:-1])[:, None])[:, 0].detach()
+            allowed = torch.from_numpy(conditional_mask(ep.ready[:-1], ep.macro, (8, 8)))
+            chosen = q.masked_fill(~allowed, -torch.inf).argmax(-1).numpy()
+            assert chosen.tolist() == np.ravel_multi_index(ep.macro.T, (8, 8)).tolist()
+        else:
+            for i, net in enumerate(nets):
+                t = mac_certs(ep, i)
+                q = net(torch.from_numpy(ep.obs[i][t.start])[:, None])[:, 0]
+                assert q.argmax(-1).tolist() == t.action.tolist()
+    first = twin.make("box-pushing", grid=6)
+    decision = as_slots([first]).reset({0: 3})[0]
+    for mode, keeps in (("explore", False), ("greedy", True)):
+        memory = controller.initial_memory(1)
+        controller.act(memory, [0], [decision], mode, 0.0, np.random.default_rng(0))
+        assert bool(np.any(memory[0])) == keeps, mode
 
 def test_traces_keep_the_transitions_that_end_inside_them():
     ep, _ = hand_worked_episode()          # decision points at ticks 0, 1, 2, 4: steps 0 … 3
