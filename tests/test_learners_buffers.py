@@ -144,31 +144,43 @@ def test_numpy_acting_step_matches_the_training_forward():
         assert out == pytest.approx(expected[:, t], abs=1e-5)
 
 
+def _acting_setup(centralized: bool, head, **options):
+    """Fresh random networks, a controller over them and two Box Pushing environments."""
+    if centralized:
+        nets = [RecurrentNet(10, 64)]
+        controller = CentralizedController(nets[0], (8, 8), head, **options)
+    else:
+        nets = [RecurrentNet(5, 8), RecurrentNet(5, 8)]
+        controller = DecentralizedController(nets, head, **options)
+    return nets, controller, [twin.make("box-pushing", grid=6), twin.make("box-pushing", grid=6)]
+
+
+def _assert_choices_are_argmaxes(ep, nets, centralized: bool, with_history: bool) -> None:
+    """Every choice of ``ep`` is the argmax of a training-time forward over the squeezed history, or over each
+    decision point's macro-observation alone (a one-step history each)."""
+    def forward(net, x):
+        x = torch.from_numpy(x)
+        return (net(x[None])[0] if with_history else net(x[:, None])[:, 0]).detach()
+
+    if centralized:
+        scores = forward(nets[0], joint_observations(ep)[:-1])
+        allowed = torch.from_numpy(conditional_mask(ep.ready[:-1], ep.macro, (8, 8)))
+        chosen = scores.masked_fill(~allowed, -torch.inf).argmax(-1).numpy()
+        assert chosen.tolist() == np.ravel_multi_index(ep.macro.T, (8, 8)).tolist()
+    else:
+        for i, net in enumerate(nets):
+            t = mac_certs(ep, i)
+            assert forward(net, ep.obs[i][t.start]).argmax(-1).tolist() == t.action.tolist()
+
+
 @pytest.mark.parametrize("centralized", [False, True])
 def test_acting_memory_follows_the_histories_the_learner_trains_on(centralized):
     """Greedy actions taken while acting are the argmax of a training-time forward over the squeezed history."""
     torch.manual_seed(1)
-    env = twin.make("box-pushing", grid=6)
-    if centralized:
-        net = RecurrentNet(10, 64)
-        controller = CentralizedController(net, (8, 8), softmax_head)
-    else:
-        nets = [RecurrentNet(5, 8), RecurrentNet(5, 8)]
-        controller = DecentralizedController(nets, softmax_head)
-    envs = [env, twin.make("box-pushing", grid=6)]
+    nets, controller, envs = _acting_setup(centralized, softmax_head)
     for ep in run_episodes(envs, controller, [3, 4], "greedy", 0.0, np.random.default_rng(0)):
         assert ep.length > 2
-        if centralized:
-            logits = net(torch.from_numpy(joint_observations(ep)[:-1])[None])[0].detach()
-            allowed = torch.from_numpy(conditional_mask(ep.ready[:-1], ep.macro, (8, 8)))
-            chosen = logits.masked_fill(~allowed, -torch.inf).argmax(-1).numpy()
-            assert chosen.tolist() == np.ravel_multi_index(ep.macro.T, (8, 8)).tolist()
-        else:
-            for i, net in enumerate(nets):
-                t = mac_certs(ep, i)
-                logits = net(torch.from_numpy(ep.obs[i][t.start])[None])[0]
-                assert logits.argmax(-1).tolist() == t.action.tolist()
-
+        _assert_choices_are_argmaxes(ep, nets, centralized, with_history=True)
 
 
 @pytest.mark.parametrize("centralized", [False, True])
@@ -176,30 +188,15 @@ def test_exploring_without_history_acts_on_the_current_macro_observation_alone(c
     """The reference's Q-learners without --h_explore: every exploring choice is the network's on a one-step
     history, and only greedy play moves the memory."""
     torch.manual_seed(2)
-    if centralized:
-        net = RecurrentNet(10, 64)
-        controller = CentralizedController(net, (8, 8), greedy_head, explore_with_history=False)
-    else:
-        nets = [RecurrentNet(5, 8), RecurrentNet(5, 8)]
-        controller = DecentralizedController(nets, greedy_head, explore_with_history=False)
-    envs = [twin.make("box-pushing", grid=6), twin.make("box-pushing", grid=6)]
+    nets, controller, envs = _acting_setup(centralized, greedy_head, explore_with_history=False)
     for ep in run_episodes(envs, controller, [3, 4], "explore", 0.0, np.random.default_rng(0)):
-        if centralized:
-            q = net(torch.from_numpy(joint_observations(ep)[:-1])[:, None])[:, 0].detach()
-            allowed = torch.from_numpy(conditional_mask(ep.ready[:-1], ep.macro, (8, 8)))
-            chosen = q.masked_fill(~allowed, -torch.inf).argmax(-1).numpy()
-            assert chosen.tolist() == np.ravel_multi_index(ep.macro.T, (8, 8)).tolist()
-        else:
-            for i, net in enumerate(nets):
-                t = mac_certs(ep, i)
-                q = net(torch.from_numpy(ep.obs[i][t.start])[:, None])[:, 0]
-                assert q.argmax(-1).tolist() == t.action.tolist()
-    first = twin.make("box-pushing", grid=6)
-    decision = as_slots([first]).reset({0: 3})[0]
+        _assert_choices_are_argmaxes(ep, nets, centralized, with_history=False)
+    decision = as_slots(envs[:1]).reset({0: 3})[0]
     for mode, keeps in (("explore", False), ("greedy", True)):
         memory = controller.initial_memory(1)
         controller.act(memory, [0], [decision], mode, 0.0, np.random.default_rng(0))
         assert bool(np.any(memory[0])) == keeps, mode
+
 
 def test_traces_keep_the_transitions_that_end_inside_them():
     ep, _ = hand_worked_episode()          # decision points at ticks 0, 1, 2, 4: steps 0 … 3
