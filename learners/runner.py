@@ -293,6 +293,18 @@ def _comparable(snapshot: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
+def _with_later_settings(saved: dict[str, Any], setup: TrainSetup) -> dict[str, Any]:
+    """A recorded snapshot with the settings added to the code since it was written, at their defaults: a run
+    recorded before a setting existed ran as its default does, so it still resumes unless that is changed."""
+    defaults = {"run": dataclasses.asdict(RunConfig()),
+                "hyperparameters": dataclasses.asdict(learner_class(setup.learner).Config())}
+    out = json.loads(json.dumps(saved))
+    for section, values in defaults.items():
+        for key, value in values.items():
+            out.setdefault(section, {}).setdefault(key, value)
+    return out
+
+
 def _differences(a: Any, b: Any, prefix: str = "") -> list[str]:
     if isinstance(a, dict) and isinstance(b, dict):
         return [d for k in sorted(set(a) | set(b)) for d in _differences(a.get(k), b.get(k), f"{prefix}{k}.")]
@@ -353,7 +365,7 @@ def train(setup: TrainSetup, out_dir: Path | str, resume: bool = False, progress
     if resume:
         payload = checkpoint.load(ckpt_path)
         saved_snapshot = payload["snapshot"]
-        diff = _differences(_comparable(saved_snapshot), _comparable(snapshot))
+        diff = _differences(_comparable(_with_later_settings(saved_snapshot, setup)), _comparable(snapshot))
         if diff:
             raise checkpoint.CheckpointError(f"cannot resume {out}: the run's configuration differs: {'; '.join(diff)}")
         fatal, soft = checkpoint.mismatches(payload["scenario"], facts)

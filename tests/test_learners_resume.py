@@ -2,6 +2,7 @@
 
 import csv
 import dataclasses
+import json
 
 import pytest
 import torch
@@ -119,3 +120,19 @@ def test_a_resuming_command_that_changes_a_setting_is_refused(tmp_path):
     changed.overrides = {"actor_lr": 0.1}
     with pytest.raises(checkpoint.CheckpointError, match="actor_lr"):
         train(resumed_setup(changed, tmp_path), tmp_path, resume=True, progress=False)
+
+
+def test_a_run_recorded_before_a_setting_existed_resumes_with_its_default(tmp_path):
+    """Settings added to the code later (here the Q-learners' ``explore_with_history``) take their defaults for
+    an older run; changing one is still refused."""
+    setup = quick_setup("mac_dec_q")
+    train(setup, tmp_path, progress=False, stop_at=16)
+    config = tmp_path / "config.json"
+    recorded = json.loads(config.read_text())
+    del recorded["hyperparameters"]["explore_with_history"]
+    config.write_text(json.dumps(recorded))
+    changed = quick_setup("mac_dec_q")
+    changed.learner_config.explore_with_history = False
+    with pytest.raises(checkpoint.CheckpointError, match="explore_with_history"):
+        train(changed, tmp_path, resume=True, progress=False)
+    assert train(resumed_setup(setup, tmp_path), tmp_path, resume=True, progress=False).finished
