@@ -23,7 +23,7 @@ import numpy as np
 
 from learners.actors import CentralizedController, conditional_mask, greedy_head
 from learners.base import EnvSpec
-from learners.buffers import Episode, Transitions, joint_observations, mac_jerts
+from learners.buffers import Episode, Transitions, joint_observations, terminated_mac_jerts
 from learners.networks import RecurrentNet
 from learners.value_based import (QConfig, Rows, StackedRows, ValueBasedLearner, Window, double_q_loss, stacked_rows,
                                   window_rows)
@@ -45,7 +45,9 @@ def next_point_masks(episode: Episode, transitions: Transitions, n_actions: Sequ
 
 
 def jert_rows(episode: Episode, window: Window, spec: EnvSpec, conditional: bool) -> Rows:
-    """The Mac-JERTs inside ``window``, with the joint history and (``conditional``) the next-point masks.
+    """The Mac-JERTs inside ``window``, with the joint history and (``conditional``) the next-point masks, over
+    the joint macro-actions that terminated (the reference's squeezing: the last falls out when the episode's
+    end cut off every agent's macro-action).
 
     The kept joint transitions of a window are consecutive, so the joint
     history runs over the decision points from the first one's start to the
@@ -54,8 +56,8 @@ def jert_rows(episode: Episode, window: Window, spec: EnvSpec, conditional: bool
     def build(t: Transitions) -> Rows:
         return Rows.of(t, joint_observations(episode), spec.gamma, np.ravel_multi_index(t.action.T, spec.n_actions),
                        next_point_masks(episode, t, spec.n_actions) if conditional else None)
-    return window_rows(episode, window, ("jert_rows", spec.gamma, spec.n_actions, conditional), mac_jerts(episode),
-                       build)
+    return window_rows(episode, window, ("jert_rows", spec.gamma, spec.n_actions, conditional),
+                       terminated_mac_jerts(episode), build)
 
 
 def joint_rows(episodes: list[Episode], windows: list[Window], spec: EnvSpec, conditional: bool) -> StackedRows:

@@ -31,7 +31,8 @@ from torch import nn
 
 from learners.actor_critic import TransitionBatch
 from learners.base import adam, load_networks_state, networks_state
-from learners.buffers import Episode, Transitions, episode_from_state, episodes_from_state, episodes_state, mac_certs, pad
+from learners.buffers import (Episode, Transitions, episode_from_state, episodes_from_state, episodes_state, pad,
+                              terminated_mac_certs)
 from learners.exploration import LinearSchedule
 from learners.networks import NetGroup
 from learners.targets import crossed, hard_update
@@ -181,8 +182,9 @@ def window_rows(episode: Episode, window: Window, key: tuple, transitions: Trans
 
 
 def cert_rows(episode: Episode, window: Window, agent: int, gamma: float) -> Rows:
-    """Agent ``agent``'s Mac-CERTs inside ``window`` (history starting at the window's first transition)."""
-    return window_rows(episode, window, ("cert_rows", agent, gamma), mac_certs(episode, agent),
+    """Agent ``agent``'s Mac-CERTs inside ``window`` (history starting at the window's first transition), over
+    the macro-actions that terminated: as the reference squeezes, one the episode's end cut off is left out."""
+    return window_rows(episode, window, ("cert_rows", agent, gamma), terminated_mac_certs(episode, agent),
                        lambda t: Rows.of(t, episode.obs[agent], gamma))
 
 

@@ -104,8 +104,8 @@ def test_a_mac_dec_q_loss_on_packed_histories_equals_the_padded_one_with_its_gra
         results.append((loss.detach(), [p.grad.clone() for net in nets for p in net.parameters()]))
     (padded_loss, padded_grads), (packed_loss, packed_grads) = results
     torch.testing.assert_close(packed_loss, padded_loss, rtol=1e-6, atol=0)
-    for a, b in zip(padded_grads, packed_grads):
-        torch.testing.assert_close(b, a, rtol=1e-5, atol=1e-7)
+    for a, b in zip(padded_grads, packed_grads):   # float32 sums reassociated: cancellations leave ~1e-7
+        torch.testing.assert_close(b, a, rtol=1e-5, atol=1e-6)
 
 
 def test_random_lengths_keep_matching():

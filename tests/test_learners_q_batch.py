@@ -15,7 +15,7 @@ import twin
 from learners.actor_critic import TransitionBatch
 from learners.actors import conditional_mask
 from learners.base import EnvSpec
-from learners.buffers import joint_observations, mac_certs, mac_jerts, pad
+from learners.buffers import joint_observations, pad, terminated_mac_certs, terminated_mac_jerts
 from learners.mac_cen_q import joint_rows, next_point_masks
 from learners.macdec_ddrqn import MacDecDDRQN, MacDecDDRQNConfig
 from learners.runner import run_episodes
@@ -44,13 +44,13 @@ def warehouse():
 
 
 def cert_reference(episodes, windows, agent, gamma):
-    transitions = [within(mac_certs(ep, agent), w, ep) for ep, w in zip(episodes, windows)]
+    transitions = [within(terminated_mac_certs(ep, agent), w, ep) for ep, w in zip(episodes, windows)]
     points = [np.append(t.start, t.end[-1:]) for t in transitions]
     return TransitionBatch.of(transitions, gamma), pad([ep.obs[agent][p] for ep, p in zip(episodes, points)])
 
 
 def jert_reference(episodes, windows, spec, conditional):
-    transitions = [within(mac_jerts(ep), w, ep) for ep, w in zip(episodes, windows)]
+    transitions = [within(terminated_mac_jerts(ep), w, ep) for ep, w in zip(episodes, windows)]
     batch = TransitionBatch.of(transitions, spec.gamma, spec.n_actions)
     h = pad([joint_observations(ep)[t.start[0]: t.end[-1] + 1] if len(t) else joint_observations(ep)[:0]
              for ep, t in zip(episodes, transitions)])
@@ -66,7 +66,7 @@ def choice_reference(cen_q, episodes, joint_transitions, windows, spec, agent):
     rows = []
     for b, (ep, joint, w) in enumerate(zip(episodes, joint_transitions, windows)):
         first = int(joint.start[0]) if len(joint) else 0
-        end = within(mac_certs(ep, agent), w, ep).end
+        end = within(terminated_mac_certs(ep, agent), w, ep).end
         q = cen_q[b, end - first].numpy()
         q = np.where(conditional_mask(ep.ready[end], ep.macro[end - 1], spec.n_actions), q, -np.inf)
         rows.append(np.unravel_index(q.argmax(-1), spec.n_actions)[agent])

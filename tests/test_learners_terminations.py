@@ -1,10 +1,11 @@
-"""The actor-critic learners learn only from macro-actions that terminated (hand-worked, as the reference squeezes).
+"""Every learner learns only from macro-actions that terminated (hand-worked, as the reference squeezes).
 
 The end of an episode cuts still-running macro-actions short.  The reference
 keeps a per-agent transition only where the agent's macro-action is done
-(Mac-IAC, Mac-IAICC, the actors of Naive Mac-IACC) and a joint transition only
-where some agent's is (Mac-CAC, the critic of Naive Mac-IACC); the transition
-before a dropped one is then bootstrapped rather than terminal.
+(Mac-IAC, Mac-IAICC, the actors of Naive Mac-IACC, the Q-learners' Mac-CERTs)
+and a joint transition only where some agent's is (Mac-CAC, the critic of
+Naive Mac-IACC, the Mac-JERTs of Mac-Cen-Q and the centralized Q-nets); the
+transition before a dropped one is then bootstrapped rather than terminal.
 """
 
 import numpy as np
@@ -17,9 +18,11 @@ from learners.buffers import (EpisodeRecorder, episode_from_state, episode_state
                               terminated_mac_certs, terminated_mac_jerts)
 from learners.mac_cac import MacCAC
 from learners.mac_iac import MacIAC
+from learners.mac_cen_q import jert_rows
 from learners.mac_iaicc import MacIAICC
 from learners.naive_mac_iacc import NaiveMacIACC
 from learners.targets import td_targets
+from learners.value_based import Window, cert_rows
 from timed_domain import Timed, record
 from twin.env import MacroParallelEnv
 
@@ -104,6 +107,21 @@ def test_the_td_targets_of_the_cut_episodes_by_hand():
     y_j = td_targets(j.reward, j.discount, v_next[:, :1] * j.not_done, j.mask)
     assert y_j[0].tolist() == pytest.approx([3.0 + 0.125 * 7.0])        # gamma^3: the joint macro-action lasted 3 ticks
 
+
+
+def test_the_q_learners_rows_leave_the_cut_macro_actions_out():
+    """Rows' columns: start, end, action, reward, gamma**duration, gamma**start tick, done."""
+    ep = cut_episode()
+    whole = Window(0, int(ep.tick[-1]) - 1)
+    a, b = cert_rows(ep, whole, 0, ep.gamma).columns, cert_rows(ep, whole, 1, ep.gamma).columns
+    assert a[:, [0, 1, 6]].tolist() == [[0, 2, 0]]                   # a's cut last macro-action: no row, no done
+    assert a[0, 3] == pytest.approx(1 + 0.5 * 2) and a[0, 4] == pytest.approx(0.25)
+    assert b[:, [0, 1, 6]].tolist() == [[0, 1, 0], [1, 3, 1]]       # b's last one ended the task
+    spec = EnvSpec(agents=("a", "b"), obs_sizes=(2, 2), n_actions=(3, 3), state_size=1, gamma=ep.gamma)
+    assert jert_rows(ep, whole, spec, True).columns[:, [0, 1, 6]].tolist() == [[0, 1, 0], [1, 2, 0], [2, 3, 1]]
+    every_cut = all_cut_episode()
+    joint = jert_rows(every_cut, Window(0, int(every_cut.tick[-1]) - 1), spec, True)
+    assert joint.columns[:, [0, 1, 6]].tolist() == [[0, 1, 0]] and len(joint.history) == 2
 
 def _parameters(learner, names):
     return {n: [p.detach().clone() for p in learner.modules[n].parameters()] for n in names}
