@@ -65,6 +65,11 @@ def _choose(scores: np.ndarray, head: PolicyHead, mode: str, epsilon: float,
     return sample(head(scores.astype(np.float64), epsilon, allowed), rng)
 
 
+def _remembers(mode: str, explore_with_history: bool) -> bool:
+    """Whether acting in ``mode`` advances the memory (exploring without history keeps it at the start)."""
+    return mode != "explore" or explore_with_history
+
+
 def _busy_actions(decisions: Sequence[Decision]) -> np.ndarray:
     return np.array([d.macro for d in decisions], dtype=np.int64).reshape(len(decisions), -1)
 
@@ -103,7 +108,7 @@ class DecentralizedController:
                 x[g, r, :len(o)] = o
         scores, new_memory = self.step(x, memory[0][:, index])
         agent, row = np.nonzero(ready)                                      # agent-major, as drawn before
-        if mode != "explore" or self.explore_with_history:
+        if _remembers(mode, self.explore_with_history):
             memory[0][agent, index[row]] = new_memory[agent, row]
         allowed = None if self.all_valid else self.valid[agent]
         actions[row, agent] = _choose(scores[agent, row], self.head, mode, epsilon, allowed, rng)
@@ -150,7 +155,7 @@ class CentralizedController:
         x = np.stack([np.concatenate(d.obs) for d in decisions]).astype(np.float32)
         index = np.asarray(slots)
         scores, new_memory = self.step(x, memory[0][index])
-        if mode != "explore" or self.explore_with_history:
+        if _remembers(mode, self.explore_with_history):
             memory[0][index] = new_memory
         ready = np.array([d.ready for d in decisions], dtype=bool)
         allowed = conditional_mask(ready, _busy_actions(decisions), self.n_actions)

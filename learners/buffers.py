@@ -18,7 +18,7 @@ rewards from ticks; the squeezing only *selects* the core's quantities:
   reads every joint decision point while its TD errors exist only at ``i``'s —
   and only where ``i``'s macro-action terminated: a last macro-action that the
   episode's end cut off (:attr:`Episode.cut`) is dropped, as the reference does.
-  The actor-critic learners all learn from terminated macro-actions only
+  Every learner learns from terminated macro-actions only
   (:func:`terminated_mac_certs`, :func:`terminated_mac_jerts`).
 
 Since transition boundaries are decision-point indices, one representation
