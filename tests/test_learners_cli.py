@@ -12,7 +12,7 @@ import twin
 from learners import checkpoint
 from learners.presets import PRESET_DIR, build_configs, matching_preset, presets, PresetError
 from learners.registry import learner_names
-from twin.cli import main
+from twin.cli import main, parse_assignment
 
 TINY = ["box-pushing", "-o", "grid=4", "-o", "primitive=True", "--episodes", "8", "--set", "eval_every=4",
         "--set", "eval_episodes=2", "--set", "episodes_per_train=4", "--envs", "4", "--no-progress"]
@@ -68,6 +68,15 @@ def test_bad_settings_are_named(capsys):
     assert code == 2 and "actor_lr" in err and "float" in err
     code, _, err = run(capsys, "train", *TINY, "--learner", "mac_iaicc", "--set", "critic=joint")
     assert code == 2 and "critic" in err
+
+
+def test_settings_take_python_literals_and_the_presets_toml_booleans():
+    assert parse_assignment("explore_with_history=false") == ("explore_with_history", False)
+    assert parse_assignment("explore_with_history=True") == ("explore_with_history", True)
+    assert parse_assignment("lr=3e-4") == ("lr", 3e-4)
+    assert parse_assignment("exploration=cen") == ("exploration", "cen")
+    _, config = build_configs("mac_cen_q", dict([parse_assignment("explore_with_history=true")]))
+    assert config.explore_with_history is True
 
 
 def test_a_learner_rejects_run_settings_it_cannot_use(capsys):

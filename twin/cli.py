@@ -20,10 +20,15 @@ from twin.viz.outputs import add_arguments as add_output_arguments
 
 
 def parse_assignment(text: str) -> tuple[str, Any]:
-    """``NAME=VALUE`` with a Python literal value (strings may be bare), for ``-o`` and ``--set``."""
+    """``NAME=VALUE`` with a Python literal value (strings may be bare), for ``-o`` and ``--set``.
+
+    ``true`` / ``false`` are booleans too, as the presets (TOML) write them.
+    """
     if "=" not in text:
         raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
     name, raw = text.split("=", 1)
+    if raw.strip() in ("true", "false"):
+        return name.strip(), raw.strip() == "true"
     try:
         value = ast.literal_eval(raw)
     except (ValueError, SyntaxError):
