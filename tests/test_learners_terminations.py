@@ -108,7 +108,6 @@ def test_the_td_targets_of_the_cut_episodes_by_hand():
     assert y_j[0].tolist() == pytest.approx([3.0 + 0.125 * 7.0])        # gamma^3: the joint macro-action lasted 3 ticks
 
 
-
 def test_the_q_learners_rows_leave_the_cut_macro_actions_out():
     """Rows' columns: start, end, action, reward, gamma**duration, gamma**start tick, done."""
     ep = cut_episode()
@@ -122,6 +121,7 @@ def test_the_q_learners_rows_leave_the_cut_macro_actions_out():
     every_cut = all_cut_episode()
     joint = jert_rows(every_cut, Window(0, int(every_cut.tick[-1]) - 1), spec, True)
     assert joint.columns[:, [0, 1, 6]].tolist() == [[0, 1, 0]] and len(joint.history) == 2
+
 
 def _parameters(learner, names):
     return {n: [p.detach().clone() for p in learner.modules[n].parameters()] for n in names}
